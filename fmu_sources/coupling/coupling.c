@@ -1,0 +1,134 @@
+/* Virtual 6-DoF spring-damper between the hand point H_c and the handle E_c (paper eq. 12-14).
+ *
+ * The spring frame is the handle frame E_c (rotation R_E). With r = p_H - p_E in that frame,
+ *   translation (13): f = -diag(k_t) r - diag(d_t) r',   r' the rate of r seen in the handle frame,
+ *   rotation    (14): m = -J_w(phi)^-T diag(k_r) phi - diag(d_r) w_rel,
+ * phi the XYZ Euler angles of R_rel = R_E^T R_H (R_rel = Rx(phi1) Ry(phi2) Rz(phi3)) and J_w the map
+ * from Euler rates to the relative angular velocity in the handle frame. f and m act on the human;
+ * the exoskeleton receives the opposite wrench (12). Both wrenches are reported in world coordinates
+ * about their own points, so the exoskeleton's moment about E_c holds the lever term -r x f.
+ * This makes the coupling exactly passive: power = -dV/dt - power_damping.
+ *
+ * J_w is singular at phi2 = +-90 deg. There the law is clamped (|cos phi2| >= cos 89 deg), the
+ * output near_singularity is set and a warning is logged once: the moment stays finite.
+ */
+#include <math.h>
+#include <stdlib.h>
+
+#include "fmu.h"
+#include "rotation.h"
+
+#define COS_CLAMP 0.017452406437283512 /* cos(89 deg) */
+
+typedef struct {
+    bool warned_singularity;
+} Coupling;
+
+fmi2Status model_instantiate(Instance *inst) {
+    inst->model = calloc(1, sizeof(Coupling));
+    if (!inst->model) {
+        log_error(inst, "out of memory");
+        return fmi2Error;
+    }
+    return fmi2OK;
+}
+
+void model_free(Instance *inst) {
+    free(inst->model);
+    inst->model = NULL;
+}
+
+fmi2Status model_initialize(Instance *inst) { return fmi2OK; }
+
+/* The coupling is algebraic: it has no state to advance. */
+fmi2Status model_step(Instance *inst, double h) { return fmi2OK; }
+
+size_t model_state_size(const Instance *inst) { return 0; }
+void model_save_state(const Instance *inst, void *buffer) {}
+void model_load_state(Instance *inst, const void *buffer) {}
+
+/* XYZ Euler angles of R = Rx(a) Ry(b) Rz(c). */
+static void euler_xyz(const double R[9], double phi[3]) {
+    double s = R[2] > 1 ? 1 : (R[2] < -1 ? -1 : R[2]);
+    phi[0] = atan2(-R[5], R[8]);
+    phi[1] = asin(s);
+    phi[2] = atan2(-R[1], R[0]);
+}
+
+/* Solve J_w^T m = g for the XYZ Euler Jacobian J_w = [e_x, Rx(a) e_y, Rx(a) Ry(b) e_z]. */
+static void solve_euler_transpose(const double phi[3], double cos_b, const double g[3],
+                                  double m[3]) {
+    double ca = cos(phi[0]), sa = sin(phi[0]), sb = sin(phi[1]);
+    double rest = (g[2] - sb * g[0]) / cos_b;
+    m[0] = g[0];
+    m[1] = ca * g[1] - sa * rest;
+    m[2] = sa * g[1] + ca * rest;
+}
+
+/* y = R diag(k) R^T x: a diagonal law of the handle frame applied to a world vector. */
+static void frame_law(const double R[9], const double k[3], const double x[3], double y[3]) {
+    double local[3];
+    mat_t_vec(R, x, local);
+    for (int i = 0; i < 3; i++) local[i] *= k[i];
+    mat_vec(R, local, y);
+}
+
+fmi2Status model_outputs(Instance *inst) {
+    ModelVariables *v = &inst->v;
+    Coupling *c = inst->model;
+    const double *p_H = v->hand_pose, *p_E = v->handle_pose;
+    const double *v_H = v->hand_twist, *w_H = v->hand_twist + 3;
+    const double *v_E = v->handle_twist, *w_E = v->handle_twist + 3;
+    double R_H[9], R_E[9], R_rel[9];
+    quat_to_matrix(v->hand_pose + 3, R_H);
+    quat_to_matrix(v->handle_pose + 3, R_E);
+    mat_t_mat(R_E, R_H, R_rel);
+
+    /* Translation (13). */
+    double r_world[3] = {p_H[0] - p_E[0], p_H[1] - p_E[1], p_H[2] - p_E[2]};
+    mat_t_vec(R_E, r_world, v->r);
+    double w_E_cross_r[3], r_rate[3], f_spring[3], f_damper[3], f[3];
+    cross(w_E, r_world, w_E_cross_r);
+    for (int i = 0; i < 3; i++) r_rate[i] = v_H[i] - v_E[i] - w_E_cross_r[i];
+    frame_law(R_E, v->k_t, r_world, f_spring);
+    frame_law(R_E, v->d_t, r_rate, f_damper);
+    for (int i = 0; i < 3; i++) f[i] = -f_spring[i] - f_damper[i];
+
+    /* Rotation (14). */
+    euler_xyz(R_rel, v->phi);
+    double cos_b = cos(v->phi[1]);
+    v->near_singularity = fabs(cos_b) < COS_CLAMP;
+    if (v->near_singularity) {
+        cos_b = cos_b < 0 ? -COS_CLAMP : COS_CLAMP;
+        if (!c->warned_singularity)
+            log_warning(inst, "t = %g s: the relative rotation is near the Euler singularity "
+                              "(phi2 = %g deg); the rotational spring law is clamped", inst->time,
+                        v->phi[1] * 180 / M_PI);
+        c->warned_singularity = true;
+    }
+    double g[3], m_local[3], m_spring[3], w_rel[3], m_damper[3], m[3];
+    for (int i = 0; i < 3; i++) g[i] = -v->k_r[i] * v->phi[i];
+    solve_euler_transpose(v->phi, cos_b, g, m_local);
+    mat_vec(R_E, m_local, m_spring);
+    for (int i = 0; i < 3; i++) w_rel[i] = w_H[i] - w_E[i];
+    frame_law(R_E, v->d_r, w_rel, m_damper);
+    for (int i = 0; i < 3; i++) m[i] = m_spring[i] - m_damper[i];
+
+    /* (12): equal and opposite; the exoskeleton's moment is taken about E_c. */
+    double lever[3];
+    cross(r_world, f, lever);
+    for (int i = 0; i < 3; i++) {
+        v->F_Hc[i] = f[i];
+        v->F_Hc[3 + i] = m[i];
+        v->F_Ec[i] = -f[i];
+        v->F_Ec[3 + i] = -m[i] - lever[i];
+    }
+
+    v->energy = 0;
+    for (int i = 0; i < 3; i++)
+        v->energy += 0.5 * (v->k_t[i] * v->r[i] * v->r[i] + v->k_r[i] * v->phi[i] * v->phi[i]);
+    v->power = dot3(v->F_Hc, v_H) + dot3(v->F_Hc + 3, w_H) + dot3(v->F_Ec, v_E) +
+               dot3(v->F_Ec + 3, w_E);
+    v->power_damping = dot3(f_damper, r_rate) + dot3(m_damper, w_rel);
+    return fmi2OK;
+}

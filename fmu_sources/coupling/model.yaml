@@ -1,0 +1,99 @@
+description: >-
+  Virtual 6-DoF spring-damper between the hand point H_c and the exoskeleton handle E_c
+  (Kuehn et al. 2018, eq. 12-14; Cartesian impedance after Ott). The spring frame is the handle frame E_c;
+  the rotational spring acts on the XYZ Euler angles of the hand orientation relative to the handle.
+mujoco: false
+variables:
+  - name: k_t
+    causality: parameter
+    variability: tunable
+    start: [5000, 5000, 5000]
+    min: 0
+    unit: N/m
+    description: translational stiffness along the x, y, z axes of the handle frame (paper 5 kN/m)
+  - name: k_r
+    causality: parameter
+    variability: tunable
+    # The paper's 2.86 kN m/deg per axis, in SI.
+    start: [163865.366, 163865.366, 163865.366]
+    min: 0
+    unit: N.m/rad
+    description: rotational stiffness per Euler angle (paper 2.86 kN m/deg = 163865 N m/rad)
+  - name: d_t
+    causality: parameter
+    variability: tunable
+    start: [100, 100, 100]
+    min: 0
+    unit: N.s/m
+    description: translational damping along the handle frame axes (about critical for 5 kN/m and 0.5 kg)
+  - name: d_r
+    causality: parameter
+    variability: tunable
+    start: [20, 20, 20]
+    min: 0
+    unit: N.m.s/rad
+    description: rotational damping about the handle frame axes
+  - name: hand_pose
+    causality: input
+    start: [0, 0, 0, 1, 0, 0, 0]
+    unit: "1"
+    description: pose of the hand point H_c (position m, quaternion w x y z)
+  - name: hand_twist
+    causality: input
+    start: [0, 0, 0, 0, 0, 0]
+    unit: "1"
+    description: twist of H_c (linear velocity m/s, angular velocity rad/s; world frame)
+  - name: handle_pose
+    causality: input
+    start: [0, 0, 0, 1, 0, 0, 0]
+    unit: "1"
+    description: pose of the exoskeleton handle E_c (position m, quaternion w x y z)
+  - name: handle_twist
+    causality: input
+    start: [0, 0, 0, 0, 0, 0]
+    unit: "1"
+    description: twist of E_c (linear velocity m/s, angular velocity rad/s; world frame)
+  - name: F_Hc
+    causality: output
+    shape: 6
+    feedthrough: true
+    unit: "1"
+    description: wrench on the human at H_c (force N, moment N m about H_c; world frame)
+  - name: F_Ec
+    causality: output
+    shape: 6
+    feedthrough: true
+    unit: "1"
+    description: wrench on the exoskeleton at E_c (force N, moment N m about E_c; world frame), eq. 12
+  - name: r
+    causality: output
+    shape: 3
+    feedthrough: true
+    unit: m
+    description: position of H_c minus position of E_c, in the handle frame (eq. 13)
+  - name: phi
+    causality: output
+    shape: 3
+    feedthrough: true
+    unit: rad
+    description: XYZ Euler angles of the hand orientation relative to the handle frame (eq. 14)
+  - name: energy
+    causality: output
+    feedthrough: true
+    unit: J
+    description: potential energy stored in the translational and rotational springs
+  - name: power
+    causality: output
+    feedthrough: true
+    unit: W
+    description: power the coupling delivers to human and exoskeleton together (spring and damper)
+  - name: power_damping
+    causality: output
+    feedthrough: true
+    unit: W
+    description: power dissipated in the dampers (non-negative)
+  - name: near_singularity
+    type: Boolean
+    causality: output
+    feedthrough: true
+    description: the middle Euler angle is within 1 degree of +-90 deg, where the rotational law is clamped

@@ -1,0 +1,73 @@
+/* The shared FMI 2.0 Co-Simulation layer: what a model file sees.
+ *
+ * Every FMU in fmu_sources/ is a folder with
+ *   model.yaml  the FMU's variables, declared once (master/declaration.py turns it into
+ *               modelDescription.xml and the generated header "variables.h"),
+ *   NAME.c      the model: the functions declared at the end of this header,
+ *   resources/  optional files the model reads at run time (found with resource_path()).
+ * The layer (fmi2_functions.c) implements the whole FMI 2.0 CS API once: life cycle and state
+ * checks, get/set with causality/variability and range checks, doStep with a fixed internal step,
+ * FMU state get/set/serialization and logging.
+ */
+#ifndef EXOCOSIM_FMU_H
+#define EXOCOSIM_FMU_H
+
+#include <stddef.h>
+#include <stdbool.h>
+#include "fmi2Functions.h"
+#include "variables.h" /* generated: ModelVariables, variable table, start values */
+
+typedef enum {
+    STATE_INSTANTIATED,
+    STATE_INITIALIZATION,
+    STATE_STEP_COMPLETE,
+    STATE_TERMINATED,
+    STATE_ERROR
+} InstanceState;
+
+typedef struct Instance {
+    ModelVariables v;        /* every declared variable, by name: inst->v.k_t[0] */
+    double time;             /* communication time reached so far */
+    InstanceState state;
+    bool outputs_stale;      /* an input or parameter changed since outputs were computed */
+    char *name;
+    char *resource_dir;      /* file system path of the FMU's resources/ folder, no trailing '/' */
+    const fmi2CallbackFunctions *callbacks;
+    bool logging_on;
+    void *model;             /* the model's private data (MuJoCo model/data, caches) */
+} Instance;
+
+/* Logging through the importer's logger callback (categories as in modelDescription.xml). */
+void log_error(const Instance *inst, const char *format, ...);
+void log_warning(const Instance *inst, const char *format, ...);
+void log_info(const Instance *inst, const char *format, ...);
+
+/* Absolute path of a file in resources/ written into buffer (returns false if it does not fit). */
+bool resource_path(const Instance *inst, const char *file, char *buffer, size_t size);
+
+/* ---- Supplied by each model ------------------------------------------------------------------
+ * Every function returning fmi2Status logs its reason before returning fmi2Error/fmi2Discard. */
+
+/* After fmi2Instantiate: start values are set, resources are known. Allocate inst->model. */
+fmi2Status model_instantiate(Instance *inst);
+
+/* fmi2FreeInstance: release inst->model (may be called on a partly instantiated model). */
+void model_free(Instance *inst);
+
+/* fmi2ExitInitializationMode: parameters and initial inputs are final; set up the state. */
+fmi2Status model_initialize(Instance *inst);
+
+/* Advance the state from inst->time by h (one internal step: h <= internal_step, or the whole
+ * communication step where the model declares no `internal_step` parameter). */
+fmi2Status model_step(Instance *inst, double h);
+
+/* Compute every output from the current state, inputs and parameters. */
+fmi2Status model_outputs(Instance *inst);
+
+/* The model's private state that is not in inst->v (e.g. MuJoCo's qpos/qvel/warmstart), for
+ * fmi2GetFMUstate and serialization. Size in bytes; may be 0 (then save/load are not called). */
+size_t model_state_size(const Instance *inst);
+void model_save_state(const Instance *inst, void *buffer);
+void model_load_state(Instance *inst, const void *buffer);
+
+#endif
