@@ -67,6 +67,8 @@ class Declaration:
     description: str
     uses_mujoco: bool
     variables: list[Variable]
+    stop_time: float = 1.0
+    step_size: float = 0.001
 
     @property
     def guid(self) -> str:
@@ -100,8 +102,11 @@ def load(path: Path) -> Declaration:
     duplicates = {n for n in names if names.count(n) > 1}
     if duplicates:
         raise DeclarationError(f"{path}: variables declared twice: {sorted(duplicates)}")
+    experiment = data.get("default_experiment", {})
     return Declaration(model_name=path.parent.name, description=data.get("description", ""),
-                       uses_mujoco=bool(data.get("mujoco", False)), variables=variables)
+                       uses_mujoco=bool(data.get("mujoco", False)), variables=variables,
+                       stop_time=float(experiment.get("stop_time", 1.0)),
+                       step_size=float(experiment.get("step_size", 0.001)))
 
 
 def _variable(entry: dict, path: Path) -> Variable:
@@ -223,7 +228,8 @@ def model_description(decl: Declaration) -> str:
         '    <Category name="logStatusWarning" description="warnings"/>',
         '    <Category name="logEvents" description="information about the model"/>',
         "  </LogCategories>",
-        f'  <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>',
+        f'  <DefaultExperiment startTime="0" stopTime="{decl.stop_time!r}"'
+        f' stepSize="{decl.step_size!r}"/>',
         "  <ModelVariables>",
         *scalar_rows,
         "  </ModelVariables>",

@@ -15,10 +15,10 @@ variables:
     causality: parameter
     variability: tunable
     # The paper's 2.86 kN m/deg per axis, in SI.
-    start: [163865.366, 163865.366, 163865.366]
+    start: [163865.929, 163865.929, 163865.929]
     min: 0
     unit: N.m/rad
-    description: rotational stiffness per Euler angle (paper 2.86 kN m/deg = 163865 N m/rad)
+    description: rotational stiffness per Euler angle (paper 2.86 kN m/deg = 163866 N m/rad)
   - name: d_t
     causality: parameter
     variability: tunable

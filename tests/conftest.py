@@ -1,0 +1,124 @@
+"""Shared test fixtures: built FMUs and a small driver to set and get variables by name."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+from ctypes import byref
+from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+from fmpy.logging import addLoggerProxy
+
+from master import build
+
+REFERENCE = Path(__file__).resolve().parents[1].parent / "shared" / "reference"
+
+
+class Fmu:
+    """An instantiated FMU whose variables are read and written by (base) name.
+
+    ``fmu["k_t"] = [1, 2, 3]`` sets the vector k_t[1..3]; ``fmu["F_Hc"]`` returns a numpy array.
+    """
+
+    def __init__(self, path: Path, instance_name: str = "test", logger=None):
+        self.path = path
+        self.description = read_model_description(str(path))
+        self.directory = extract(str(path))
+        self.slave = FMU2Slave(guid=self.description.guid, unzipDirectory=self.directory,
+                               modelIdentifier=self.description.coSimulation.modelIdentifier,
+                               instanceName=instance_name)
+        self.messages: list[str] = []
+        self.variables = {v.name: v for v in self.description.modelVariables}
+        self.time = 0.0
+
+    def instantiate(self) -> "Fmu":
+        """Instantiate with a logger that keeps the FMU's messages in ``self.messages``."""
+        def logger(environment, instance, status, category, message):
+            self.messages.append(message.decode(errors="replace"))
+
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(self.callbacks))  # formats the variadic message in C
+        self.slave.instantiate(callbacks=self.callbacks, loggingOn=True)
+        return self
+
+    def initialize(self, start_time: float = 0.0) -> "Fmu":
+        self.slave.setupExperiment(startTime=start_time)
+        self.slave.enterInitializationMode()
+        self.slave.exitInitializationMode()
+        self.time = start_time
+        return self
+
+    def names(self, base: str) -> list[str]:
+        if base in self.variables:
+            return [base]
+        names = [n for n in self.variables if n.startswith(base + "[")]
+        if not names:
+            raise KeyError(base)
+        return names
+
+    def refs(self, base: str) -> list[int]:
+        return [self.variables[n].valueReference for n in self.names(base)]
+
+    def __getitem__(self, base: str):
+        variable = self.variables[self.names(base)[0]]
+        refs = self.refs(base)
+        if variable.type == "Real":
+            values = np.array(self.slave.getReal(refs))
+        elif variable.type == "Boolean":
+            values = np.array(self.slave.getBoolean(refs))
+        elif variable.type == "String":
+            values = self.slave.getString(refs)
+        else:
+            values = np.array(self.slave.getInteger(refs))
+        return values[0] if base in self.variables else values
+
+    def __setitem__(self, base: str, value) -> None:
+        variable = self.variables[self.names(base)[0]]
+        values = list(np.atleast_1d(np.asarray(value)).ravel())
+        refs = self.refs(base)
+        if variable.type == "Real":
+            self.slave.setReal(refs, [float(x) for x in values])
+        elif variable.type == "Boolean":
+            self.slave.setBoolean(refs, [bool(x) for x in values])
+        elif variable.type == "String":
+            self.slave.setString(refs, [str(x) for x in values])
+        else:
+            self.slave.setInteger(refs, [int(x) for x in values])
+
+    def step(self, h: float) -> None:
+        self.slave.doStep(currentCommunicationPoint=self.time, communicationStepSize=h)
+        self.time += h
+
+    def close(self) -> None:
+        try:
+            self.slave.freeInstance()
+        finally:
+            shutil.rmtree(self.directory, ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def fmus() -> dict[str, Path]:
+    """Every FMU of the project, built if missing or stale."""
+    return build.ensure_built()
+
+
+@pytest.fixture
+def open_fmu(fmus):
+    """Factory: ``open_fmu("coupling")`` gives an instantiated :class:`Fmu`, freed after the test."""
+    opened: list[Fmu] = []
+
+    def factory(name: str) -> Fmu:
+        fmu = Fmu(fmus[name]).instantiate()
+        opened.append(fmu)
+        return fmu
+
+    yield factory
+    for fmu in opened:
+        fmu.close()
