@@ -253,7 +253,7 @@ def _scalar_variable(decl: Declaration, v: Variable, i: int, element: str) -> st
     attrs = (f'name={quoteattr(element)} valueReference="{v.first_vr + i}"'
              f' description={quoteattr(v.description)} causality="{v.causality}"'
              f' variability="{v.variability}"')
-    if v.causality == "parameter":
+    if v.causality == "parameter" or (v.causality == "local" and v.start is not None):
         attrs += ' initial="exact"'
     elif v.causality == "calculatedParameter":
         attrs += ' initial="calculated"'

@@ -36,8 +36,11 @@ fmi2Status model_initialize(Instance *inst) {
     return fmi2OK;
 }
 
-/* Scale of the task wrench at time t: 0 outside the cycles, ramping to 1 over rise_time. */
-static double schedule(const ModelVariables *v, double t) {
+/* Scale of the task wrench at time t: 0 outside the cycles, ramping to 1 over rise_time.
+ * The FMU's time is a sum of steps, so a switching time that an importer steps onto exactly may be
+ * missed by rounding: times within 1e-9 s (relative) of a switch count as at the switch. */
+static double schedule(const ModelVariables *v, double t_now) {
+    double t = t_now + 1e-9 * (1 + fabs(t_now));
     for (int k = 0; k < v->cycles; k++) {
         if (t >= v->t_contact[k] && t < v->t_depth[k]) {
             double since = t - v->t_contact[k];

@@ -1,0 +1,253 @@
+"""Inverse kinematics of the hand on the human model, for the demonstrated drilling movement.
+
+The paper (Kuehn et al. 2018, Sec. V-A, footnote 3) obtains q_H,demo(t) by inverse kinematics of a
+predefined Cartesian path. Here, at every sample of the path, the joint angles q minimise
+
+    |w_p (x(q) - x_d)|² + |w_o log(R(q) R_d^T)|² + |P (q - q_home)|² + |w_s ρ(q)|²
+
+within the joint limits: x, R the position and orientation of the hand site (H_c), P a diagonal
+posture weight (strong on the shoulder girdle SC/AC so that the clavicle and scapula stay near their
+home posture, weak on the arm), and ρ the distances of the scapula points TS and AI from the thorax
+ellipsoid (the scapulothoracic gliding plane of the DAS3 model, reference/human_model_facts.md).
+The minimiser is found by damped least squares (Levenberg-Marquardt steps with the joint limits as
+bounds). The posture term makes the minimiser unique, so it is a smooth function of the target and
+does not depend on the previous sample, which serves only as the starting guess: the joint
+trajectory is as smooth in time as the hand path.
+
+The model is the same MJCF file the human FMU loads (fmu_sources/human/resources/human.xml); only its
+kinematics are used, through the ``mujoco`` Python bindings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from scipy.optimize import lsq_linear
+
+HAND_SITE = "hand_grip"
+HOME_KEY = "home"
+SCAPULA_SITES = ("TS", "AI")
+THORAX_ELLIPSOID = "thorax_ellipsoid"
+
+
+def _default_posture_weights() -> dict[str, float]:
+    # Per joint group (the joint name up to "_"), in metres of hand error per radian: turning a
+    # girdle joint by 0.1 rad costs as much as missing the target by 1 cm, an arm joint 0.5 mm.
+    return {"SC": 0.1, "AC": 0.1, "GH": 0.005, "EL": 0.005, "PS": 0.005, "RC": 0.005}
+
+
+@dataclass(frozen=True)
+class IkWeights:
+    """Weights of the IK objective, each turning its error into metres of hand position error."""
+
+    position: float = 1.0
+    """Hand position error, per metre."""
+    orientation: float = 0.1
+    """Hand orientation error, per radian: 0.1 rad weighs as much as 1 cm."""
+    posture: dict[str, float] = field(default_factory=_default_posture_weights)
+    """Deviation from the home posture, per radian, by joint group (SC, AC, GH, EL, PS, RC)."""
+    scapula: float = 1.0
+    """Distance of TS and AI from the thorax ellipsoid, per metre (0: no scapula term)."""
+    damping: float = 1e-3
+    """Initial damping λ of the least-squares steps [m/rad]; adapted while iterating."""
+
+
+@dataclass(frozen=True)
+class IkResult:
+    """Joint angles found for one target, and how well they meet it."""
+
+    q: np.ndarray
+    position_error: float      # m, |x(q) - x_d|
+    orientation_error: float   # rad, angle of R(q) R_d^T
+    iterations: int
+
+
+class HandIk:
+    """Damped-least-squares inverse kinematics of the hand site of a MuJoCo arm model."""
+
+    def __init__(self, model_path: Path | str, weights: IkWeights = IkWeights(),
+                 site: str = HAND_SITE, home_key: str = HOME_KEY,
+                 step_tolerance: float = 1e-9, max_iterations: int = 200):
+        self.model = _load(Path(model_path))
+        self.data = mujoco.MjData(self.model)
+        self.weights = weights
+        self.step_tolerance = step_tolerance  # rad: converged when no joint moves more
+        self.max_iterations = max_iterations
+        m = self.model
+        if m.nq != m.njnt or m.nv != m.njnt or any(m.jnt_type != mujoco.mjtJoint.mjJNT_HINGE):
+            raise ValueError(f"{model_path}: inverse kinematics expects a chain of hinge joints only")
+        self.joint_names = [m.joint(j).name for j in range(m.njnt)]
+        self.site = _site_id(m, site, model_path)
+        key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, home_key)
+        if key < 0:
+            raise ValueError(f"{model_path}: no keyframe {home_key!r} (the home posture)")
+        self.q_home = m.key_qpos[key].copy()
+        limited = m.jnt_limited.astype(bool)
+        self.lower = np.where(limited, m.jnt_range[:, 0], -np.inf)
+        self.upper = np.where(limited, m.jnt_range[:, 1], np.inf)
+        self.posture = np.array([_group_weight(name, weights.posture) for name in self.joint_names])
+        self.scapula = [_site_id(m, s, model_path) for s in SCAPULA_SITES] if weights.scapula else []
+        self.ellipsoid = _site_id(m, THORAX_ELLIPSOID, model_path) if weights.scapula else None
+
+    # ---- kinematics -----------------------------------------------------------------------------
+
+    def _kinematics(self, q: np.ndarray) -> None:
+        self.data.qpos[:] = q
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)   # the Jacobians need the com-based frames
+
+    def hand_pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Position [m] and orientation (unit quaternion w, x, y, z) of the hand site at q."""
+        self._kinematics(q)
+        return self.data.site_xpos[self.site].copy(), _site_quaternion(self.data, self.site)
+
+    def scapula_gap(self, q: np.ndarray) -> np.ndarray:
+        """Distances [m] of TS and AI from the thorax ellipsoid surface (positive outside)."""
+        self._kinematics(q)
+        return np.array([self._ellipsoid_distance(s)[0] for s in self.scapula])
+
+    def _ellipsoid_distance(self, site: int) -> tuple[float, np.ndarray]:
+        """ρ = r̄ (|u| - 1), u the site position in ellipsoid coordinates scaled by the radii, r̄ the
+        mean radius (ρ ≈ the distance to the surface near it), and its gradient in world coordinates."""
+        centre = self.data.site_xpos[self.ellipsoid]
+        axes = self.data.site_xmat[self.ellipsoid].reshape(3, 3)
+        radii = self.model.site_size[self.ellipsoid]
+        u = axes.T @ (self.data.site_xpos[site] - centre) / radii
+        mean_radius = radii.mean()
+        norm = np.linalg.norm(u)
+        return mean_radius * (norm - 1.0), mean_radius * axes @ (u / norm / radii)
+
+    def _residual(self, q: np.ndarray, position: np.ndarray, orientation: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+        """The weighted residual r(q) of the objective and its Jacobian dr/dq."""
+        w = self.weights
+        self._kinematics(q)
+        nv = self.model.nv
+        jacp, jacr = np.zeros((3, nv)), np.zeros((3, nv))
+        mujoco.mj_jacSite(self.model, self.data, jacp, jacr, self.site)
+        rows = [w.position * (self.data.site_xpos[self.site] - position),
+                w.orientation * _rotation_vector(_site_quaternion(self.data, self.site), orientation),
+                self.posture * (q - self.q_home)]
+        jacobians = [w.position * jacp, w.orientation * jacr, np.diag(self.posture)]
+        for site in self.scapula:
+            distance, gradient = self._ellipsoid_distance(site)
+            jac_site = np.zeros((3, nv))
+            mujoco.mj_jacSite(self.model, self.data, jac_site, None, site)
+            rows.append(np.array([w.scapula * distance]))
+            jacobians.append(w.scapula * (gradient @ jac_site)[None, :])
+        return np.concatenate(rows), np.vstack(jacobians)
+
+    # ---- solving --------------------------------------------------------------------------------
+
+    def solve(self, position, orientation, q_start=None) -> IkResult:
+        """Joint angles that put the hand at ``position`` with ``orientation`` (w, x, y, z) as nearly
+        as the posture and scapula terms allow, starting the iteration at ``q_start`` (default home)."""
+        position = np.asarray(position, dtype=float)
+        orientation = np.asarray(orientation, dtype=float)
+        q = np.clip(self.q_home if q_start is None else np.asarray(q_start, dtype=float),
+                    self.lower, self.upper)
+        # Levenberg-Marquardt with Nielsen's update of the damping μ = λ² from the gain ratio
+        # (actual over predicted decrease of the cost): shrink it after good steps, grow it
+        # geometrically after rejected ones.
+        mu, growth = self.weights.damping ** 2, 2.0
+        residual, jacobian = self._residual(q, position, orientation)
+        cost = residual @ residual
+        iterations = 0
+        for iterations in range(1, self.max_iterations + 1):
+            step = self._damped_step(q, residual, jacobian, np.sqrt(mu))
+            if np.max(np.abs(step)) < self.step_tolerance:
+                break
+            trial_residual, trial_jacobian = self._residual(q + step, position, orientation)
+            trial_cost = trial_residual @ trial_residual
+            linear = residual + jacobian @ step
+            predicted = cost - linear @ linear
+            gain = (cost - trial_cost) / predicted if predicted > 0 else -1.0
+            if gain > 0:
+                q, residual, jacobian, cost = q + step, trial_residual, trial_jacobian, trial_cost
+                mu *= max(1.0 / 3.0, 1.0 - (2.0 * gain - 1.0) ** 3)
+                growth = 2.0
+            else:
+                mu *= growth
+                growth *= 2.0
+        hand_position, hand_orientation = self.hand_pose(q)
+        return IkResult(q=q, position_error=float(np.linalg.norm(hand_position - position)),
+                        orientation_error=float(np.linalg.norm(
+                            _rotation_vector(hand_orientation, orientation))),
+                        iterations=iterations)
+
+    def _damped_step(self, q: np.ndarray, residual: np.ndarray, jacobian: np.ndarray,
+                     damping: float) -> np.ndarray:
+        """argmin |J Δq + r|² + λ²|Δq|² with q + Δq within the joint limits."""
+        n = q.size
+        matrix = np.vstack([jacobian, damping * np.eye(n)])
+        target = np.concatenate([-residual, np.zeros(n)])
+        lower, upper = self.lower - q, self.upper - q
+        if np.all(np.isinf(lower)) and np.all(np.isinf(upper)):
+            return np.linalg.lstsq(matrix, target, rcond=None)[0]
+        # lsq_linear needs lower < upper strictly: a joint sitting on its limit gets a tiny interval.
+        upper = np.maximum(upper, lower + 1e-15)
+        return lsq_linear(matrix, target, bounds=(lower, upper), method="bvls").x
+
+    def track(self, positions: np.ndarray, orientations: np.ndarray, q_start=None
+              ) -> list[IkResult]:
+        """Solve for each row of ``positions`` (N, 3) with ``orientations`` (N, 4) or one (4,),
+        each sample starting from the previous solution."""
+        positions = np.atleast_2d(positions)
+        orientations = np.broadcast_to(orientations, (positions.shape[0], 4))
+        results = []
+        q = q_start
+        for position, orientation in zip(positions, orientations):
+            result = self.solve(position, orientation, q)
+            results.append(result)
+            q = result.q
+        return results
+
+
+def joint_rates(times: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """q̇ of a sampled joint trajectory by second-order finite differences (one-sided at the ends)."""
+    return np.gradient(q, times, axis=0, edge_order=2)
+
+
+# ---- helpers ------------------------------------------------------------------------------------
+
+def _load(path: Path) -> mujoco.MjModel:
+    if not path.is_file():
+        raise ValueError(f"human model not found: {path}")
+    try:
+        return mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as error:  # MuJoCo's compiler reports malformed models as ValueError
+        raise ValueError(f"{path}: {str(error).splitlines()[0]}") from None
+
+
+def _site_id(model: mujoco.MjModel, name: str, path) -> int:
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, name)
+    if site < 0:
+        raise ValueError(f"{path}: no site {name!r}")
+    return site
+
+
+def _group_weight(joint: str, weights: dict[str, float]) -> float:
+    group = joint.split("_")[0]
+    if group not in weights:
+        raise ValueError(f"no posture weight for joint {joint} (group {group!r}; "
+                         f"weights are given for {', '.join(weights)})")
+    return weights[group]
+
+
+def _site_quaternion(data: mujoco.MjData, site: int) -> np.ndarray:
+    quaternion = np.zeros(4)
+    mujoco.mju_mat2Quat(quaternion, data.site_xmat[site])
+    return quaternion
+
+
+def _rotation_vector(quaternion: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """log(R R_ref^T) as a rotation vector in world coordinates: the rotation that takes the
+    reference orientation to the given one."""
+    inverse, relative, vector = np.zeros(4), np.zeros(4), np.zeros(3)
+    mujoco.mju_negQuat(inverse, reference)
+    mujoco.mju_mulQuat(relative, quaternion, inverse)
+    mujoco.mju_quat2Vel(vector, relative, 1.0)
+    return vector

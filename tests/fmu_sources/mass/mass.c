@@ -1,0 +1,55 @@
+/* A point mass m under a total force F_tot held constant over each step: the exact solution
+ *   x(t + h) = x + v h + F_tot h^2 / (2 m),   v(t + h) = v + F_tot h / m,
+ * so the only error of a co-simulation of such bodies is the coupling's (the force being held).
+ * F_tot = F + force part of wrench + force part of wrench_ext. The outputs x and v are the state. */
+#include "fmu.h"
+
+fmi2Status model_instantiate(Instance *inst) { return fmi2OK; }
+void model_free(Instance *inst) {}
+size_t model_state_size(const Instance *inst) { return 0; }
+void model_save_state(const Instance *inst, void *buffer) {}
+void model_load_state(Instance *inst, const void *buffer) {}
+
+static void set_initial_state(ModelVariables *v) {
+    for (int i = 0; i < 3; i++) {
+        v->x[i] = v->x0[i];
+        v->v[i] = v->v0[i];
+    }
+}
+
+fmi2Status model_initialize(Instance *inst) {
+    set_initial_state(&inst->v);
+    return fmi2OK;
+}
+
+fmi2Status model_step(Instance *inst, double h) {
+    ModelVariables *v = &inst->v;
+    if (v->fail_time >= 0 && inst->time >= v->fail_time) {
+        log_error(inst, "failing on purpose at t = %g s (fail_time = %g s)", inst->time, v->fail_time);
+        return fmi2Error;
+    }
+    if (v->mode == MODE_FIXED) return fmi2OK;
+    for (int i = 0; i < 3; i++) {
+        double a = (v->F[i] + v->wrench[i] + v->wrench_ext[i]) / v->m;
+        v->x[i] += v->v[i] * h + 0.5 * a * h * h;
+        v->v[i] += a * h;
+    }
+    return fmi2OK;
+}
+
+/* In initialization mode the state is still the initial one given by the parameters. */
+fmi2Status model_outputs(Instance *inst) {
+    ModelVariables *v = &inst->v;
+    if (inst->state == STATE_INITIALIZATION) set_initial_state(v);
+    double e = 0;
+    for (int i = 0; i < 3; i++) {
+        e += 0.5 * v->m * v->v[i] * v->v[i];
+        v->pose[i] = v->x[i];
+        v->twist[i] = v->v[i];
+        v->twist[3 + i] = 0;
+    }
+    v->pose[3] = 1;
+    v->pose[4] = v->pose[5] = v->pose[6] = 0;
+    v->energy = e;
+    return fmi2OK;
+}

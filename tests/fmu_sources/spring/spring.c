@@ -1,0 +1,25 @@
+/* F_a = -k (x_a - x_b) - d (v_a - v_b),  F_b = -F_a: algebraic, no state. */
+#include "fmu.h"
+
+fmi2Status model_instantiate(Instance *inst) { return fmi2OK; }
+void model_free(Instance *inst) {}
+fmi2Status model_initialize(Instance *inst) { return fmi2OK; }
+fmi2Status model_step(Instance *inst, double h) { return fmi2OK; }
+size_t model_state_size(const Instance *inst) { return 0; }
+void model_save_state(const Instance *inst, void *buffer) {}
+void model_load_state(Instance *inst, const void *buffer) {}
+
+fmi2Status model_outputs(Instance *inst) {
+    ModelVariables *v = &inst->v;
+    double e = 0, p = 0;
+    for (int i = 0; i < 3; i++) {
+        double r = v->x_a[i] - v->x_b[i];
+        v->F_a[i] = -v->k * r - v->d * (v->v_a[i] - v->v_b[i]);
+        v->F_b[i] = -v->F_a[i];
+        e += 0.5 * v->k * r * r;
+        p += v->F_a[i] * v->v_a[i] + v->F_b[i] * v->v_b[i];
+    }
+    v->energy = e;
+    v->power = p;
+    return fmi2OK;
+}
