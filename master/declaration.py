@@ -126,6 +126,9 @@ def _variable(entry: dict, path: Path) -> Variable:
         raise DeclarationError(f"{where}: every Real needs a unit ('1' if dimensionless)")
     shape = _shape(entry, where)
     items = list(entry.get("items", []))
+    if any(not isinstance(item, str) for item in items):
+        raise DeclarationError(f"{where}: enumeration items must be strings (quote words such as "
+                               "'off' that YAML reads as booleans)")
     if vtype == "Enumeration" and not items:
         raise DeclarationError(f"{where}: an Enumeration needs items")
     variability = _variability(entry, vtype, causality, where)

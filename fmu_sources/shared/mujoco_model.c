@@ -10,6 +10,7 @@ bool mujoco_load(const Instance *inst, const char *file, MujocoModel *mj) {
     char path[4096], error[1000] = "";
     mj->m = NULL;
     mj->d = NULL;
+    mj->bad_state_warnings = 0;
     if (!resource_path(inst, file, path, sizeof path)) {
         log_error(inst, "the resource path of %s is too long", file);
         return false;
@@ -71,7 +72,19 @@ int mujoco_id(const Instance *inst, const MujocoModel *mj, mjtObj type, const ch
     return id;
 }
 
-bool mujoco_finite(const Instance *inst, const MujocoModel *mj) {
+static int bad_state_warnings(const mjData *d) {
+    return d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number +
+           d->warning[mjWARN_BADQACC].number;
+}
+
+bool mujoco_finite(const Instance *inst, MujocoModel *mj) {
+    int warnings = bad_state_warnings(mj->d);
+    if (warnings != mj->bad_state_warnings) {
+        mj->bad_state_warnings = warnings;
+        log_error(inst, "the simulation diverged at t = %g s (MuJoCo found a non-finite or huge "
+                  "state and reset it; check the parameters and the input wrenches)", inst->time);
+        return false;
+    }
     for (int i = 0; i < mj->m->nq; i++)
         if (!isfinite(mj->d->qpos[i])) {
             log_error(inst, "the simulation diverged at t = %g s: qpos[%d] = %g", mj->d->time, i,

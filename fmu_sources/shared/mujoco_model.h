@@ -10,6 +10,7 @@
 typedef struct {
     mjModel *m;
     mjData *d;
+    int bad_state_warnings; /* MuJoCo's count of reset diverged states, as last checked */
 } MujocoModel;
 
 /* Load resources/<file> (MJCF); logs the parser's message and returns false on failure. */
@@ -35,7 +36,11 @@ void mujoco_site_twist(const MujocoModel *mj, int site, double twist[6]);
 /* Id of a named object, logging an error that names it when it is missing (returns -1). */
 int mujoco_id(const Instance *inst, const MujocoModel *mj, mjtObj type, const char *name);
 
-/* True if every qpos/qvel is finite; otherwise logs which DoF diverged at which time. */
-bool mujoco_finite(const Instance *inst, const MujocoModel *mj);
+/* True if the simulation has not diverged since the last call: every qpos/qvel is finite and MuJoCo
+ * has not reset a bad state (it does so silently, only counting a warning). Otherwise logs why. */
+bool mujoco_finite(const Instance *inst, MujocoModel *mj);
+
+/* Note: mj_setConst recomputes the flags MuJoCo uses to skip frame arithmetic of sites and bodies;
+ * a site rotated after it runs needs its flag cleared, or MuJoCo ignores the rotation. */
 
 #endif
