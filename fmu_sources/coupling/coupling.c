@@ -65,6 +65,14 @@ static void solve_euler_transpose(const double phi[3], double cos_b, const doubl
     m[2] = sa * g[1] + ca * rest;
 }
 
+/* The diagonal of R diag(k) R^T: a handle-frame law seen along the world axes. */
+static void world_diagonal(const double R[9], const double k[3], double out[3]) {
+    for (int i = 0; i < 3; i++) {
+        out[i] = 0;
+        for (int j = 0; j < 3; j++) out[i] += R[3 * i + j] * R[3 * i + j] * k[j];
+    }
+}
+
 /* y = R diag(k) R^T x: a diagonal law of the handle frame applied to a world vector. */
 static void frame_law(const double R[9], const double k[3], const double x[3], double y[3]) {
     double local[3];
@@ -123,6 +131,12 @@ fmi2Status model_outputs(Instance *inst) {
         v->F_Ec[i] = -f[i];
         v->F_Ec[3 + i] = -m[i] - lever[i];
     }
+
+    /* The linearized law for the sides' implicit steps (small relative rotation: J_w = I). */
+    world_diagonal(R_E, v->k_t, v->port_stiffness);
+    world_diagonal(R_E, v->k_r, v->port_stiffness + 3);
+    world_diagonal(R_E, v->d_t, v->port_damping);
+    world_diagonal(R_E, v->d_r, v->port_damping + 3);
 
     v->energy = 0;
     for (int i = 0; i < 3; i++)

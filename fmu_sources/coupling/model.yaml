@@ -92,6 +92,20 @@ variables:
     feedthrough: true
     unit: W
     description: power dissipated in the dampers (non-negative)
+  - name: port_stiffness
+    causality: output
+    shape: 6
+    feedthrough: true
+    unit: "1"
+    description: >-
+      stiffness the coupling presents to either side per world axis (N/m, N m/rad), for the sides'
+      implicit integration of the spring within a communication step
+  - name: port_damping
+    causality: output
+    shape: 6
+    feedthrough: true
+    unit: "1"
+    description: damping the coupling presents per world axis (N s/m, N m s/rad), as port_stiffness
   - name: near_singularity
     type: Boolean
     causality: output

@@ -185,6 +185,8 @@ fmi2Status model_instantiate(Instance *inst) {
         return fmi2Error;
     }
     if (!mujoco_load(inst, MODEL_FILE, &x->mj) || !find_ids(inst, x)) return fmi2Error;
+    mujoco_use_implicit_ports(&x->mj);
+    x->handle.site = x->handle_site;
     set_posture(x, inst->v.q_E0);
     return fmi2OK;
 }
@@ -215,19 +217,18 @@ static void applied_forces(const Instance *inst, Exoskeleton *x) {
     motor_torques(inst, x, tau);
     joint_limit_torque(inst, x, tau);
     mju_copy(d->qfrc_applied, tau, EXO_DOF);
-    mujoco_apply_wrench(&x->mj, inst->v.F_Ec, d->site_xpos + 3 * x->handle_site, x->tool_body);
+    double F_Ec[6];
+    mujoco_port_wrench(&x->mj, &x->handle, inst->v.F_Ec, inst->v.K_Ec, inst->v.D_Ec, F_Ec);
+    mujoco_apply_wrench(&x->mj, F_Ec, d->site_xpos + 3 * x->handle_site, x->tool_body);
     mujoco_apply_wrench(&x->mj, inst->v.F_Ee, d->site_xpos + 3 * x->tool_site, x->tool_body);
 }
 
 fmi2Status model_step(Instance *inst, double h) {
     Exoskeleton *x = exo(inst);
-    mjModel *m = x->mj.m;
-    mjData *d = x->mj.d;
-    m->opt.timestep = h;
+    if (inst->time == inst->step_start) mujoco_port_begin(&x->mj, &x->handle);
     applied_forces(inst, x);
-    mj_step2(m, d);
-    mj_step1(m, d); /* keeps the invariant for the new state */
-    return mujoco_finite(inst, &x->mj) ? fmi2OK : fmi2Error;
+    const double *K[] = {inst->v.K_Ec}, *D[] = {inst->v.D_Ec};
+    return mujoco_step_implicit(inst, &x->mj, h, &x->handle, K, D, 1) ? fmi2OK : fmi2Error;
 }
 
 fmi2Status model_outputs(Instance *inst) {

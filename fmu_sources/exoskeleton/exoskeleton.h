@@ -13,6 +13,7 @@
 typedef struct {
     MujocoModel mj;
     int handle_site;   /* E_c */
+    MujocoPort handle; /* the coupling acts at E_c, integrated implicitly */
     int tool_site;     /* E_e */
     int tool_body;     /* the tool frame, carrying the payload */
     int root_body;     /* link1: the subtree of every moving body */

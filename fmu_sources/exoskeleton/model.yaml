@@ -182,6 +182,20 @@ variables:
     start: [0, 0, 0, 0, 0, 0]
     unit: "1"
     description: wrench on the handle from the coupling (force N, moment N m about E_c; world frame)
+  - name: K_Ec
+    causality: input
+    start: [0, 0, 0, 0, 0, 0]
+    min: 0
+    unit: "1"
+    description: >-
+      coupling stiffness at E_c per world axis (N/m, N m/rad; from coupling.port_stiffness): the
+      change of the coupling wrench within a communication step is integrated implicitly
+  - name: D_Ec
+    causality: input
+    start: [0, 0, 0, 0, 0, 0]
+    min: 0
+    unit: "1"
+    description: coupling damping at E_c per world axis (N s/m, N m s/rad; from coupling.port_damping)
   - name: F_Ee
     causality: input
     start: [0, 0, 0, 0, 0, 0]

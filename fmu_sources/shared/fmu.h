@@ -27,7 +27,8 @@ typedef enum {
 
 typedef struct Instance {
     ModelVariables v;        /* every declared variable, by name: inst->v.k_t[0] */
-    double time;             /* communication time reached so far */
+    double time;             /* time reached so far (advanced by each internal step) */
+    double step_start;       /* the communication point the current fmi2DoStep started from */
     InstanceState state;
     bool outputs_stale;      /* an input or parameter changed since outputs were computed */
     char *name;

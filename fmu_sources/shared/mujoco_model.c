@@ -1,5 +1,6 @@
 /* MuJoCo inside an FMU (see mujoco_model.h). */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "mujoco_model.h"
@@ -64,6 +65,76 @@ void mujoco_site_twist(const MujocoModel *mj, int site, double twist[6]) {
     mj_jacSite(mj->m, mj->d, jacp, jacr, site);
     mju_mulMatVec(twist, jacp, mj->d->qvel, 3, mj->m->nv);
     mju_mulMatVec(twist + 3, jacr, mj->d->qvel, 3, mj->m->nv);
+}
+
+void mujoco_use_implicit_ports(MujocoModel *mj) {
+    mj->m->opt.integrator = mjINT_EULER;
+    mj->m->opt.disableflags |= mjDSBL_EULERDAMP; /* mj_Euler then integrates d->qacc as given */
+}
+
+void mujoco_port_begin(const MujocoModel *mj, MujocoPort *port) {
+    memcpy(port->pos0, mj->d->site_xpos + 3 * port->site, sizeof port->pos0);
+    memcpy(port->mat0, mj->d->site_xmat + 9 * port->site, sizeof port->mat0);
+    mujoco_site_twist(mj, port->site, port->twist0);
+}
+
+/* Displacement of the site since the port began: translation and rotation vector (world). */
+static void port_displacement(const MujocoModel *mj, const MujocoPort *port, double dx[6]) {
+    const double *pos = mj->d->site_xpos + 3 * port->site, *mat = mj->d->site_xmat + 9 * port->site;
+    double turn[9], quat[4];
+    for (int i = 0; i < 3; i++) dx[i] = pos[i] - port->pos0[i];
+    mju_mulMatMatT(turn, mat, port->mat0, 3, 3, 3); /* R R0^T */
+    mju_mat2Quat(quat, turn);
+    mju_quat2Vel(dx + 3, quat, 1.0);
+}
+
+void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const double F_in[6],
+                        const double K[6], const double D[6], double F[6]) {
+    double dx[6], twist[6];
+    port_displacement(mj, port, dx);
+    mujoco_site_twist(mj, port->site, twist);
+    for (int i = 0; i < 6; i++) F[i] = F_in[i] - K[i] * dx[i] - D[i] * (twist[i] - port->twist0[i]);
+}
+
+/* Implicit Euler on the ports and joint damping: with a0 the explicit acceleration,
+ *   (M + h B + sum J^T (h^2 K + h D) J) a = M a0 - h sum J^T K J v,
+ * B the joint damping, J the 6 x nv site Jacobian (linear; angular) of each port. */
+bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *ports,
+                          const double *const K[], const double *const D[], int nports) {
+    const mjModel *m = mj->m;
+    mjData *d = mj->d;
+    const int nv = m->nv;
+    mj->m->opt.timestep = h;
+    mj_forwardSkip(m, d, mjSTAGE_VEL, 0);
+    mj_markStack(d);
+    mjtNum *A = mj_stackAllocNum(d, nv * nv), *rhs = mj_stackAllocNum(d, nv);
+    mjtNum *J = mj_stackAllocNum(d, 6 * nv), *weight = mj_stackAllocNum(d, 6);
+    mjtNum *JtWJ = mj_stackAllocNum(d, nv * nv), *Jv = mj_stackAllocNum(d, 6);
+    mjtNum *force = mj_stackAllocNum(d, nv);
+    mj_fullM(m, d, A);
+    mj_mulM(m, d, rhs, d->qacc);
+    for (int i = 0; i < nv; i++) A[i * (nv + 1)] += h * m->dof_damping[i];
+    for (int k = 0; k < nports; k++) {
+        mj_jacSite(m, d, J, J + 3 * nv, ports[k].site);
+        for (int i = 0; i < 6; i++) weight[i] = h * h * K[k][i] + h * D[k][i];
+        mju_sqrMatTD(JtWJ, J, weight, 6, nv);
+        mju_addTo(A, JtWJ, nv * nv);
+        mju_mulMatVec(Jv, J, d->qvel, 6, nv);
+        for (int i = 0; i < 6; i++) Jv[i] *= h * K[k][i];
+        mju_mulMatTVec(force, J, Jv, 6, nv);
+        mju_subFrom(rhs, force, nv);
+    }
+    int rank = mju_cholFactor(A, nv, 0);
+    if (rank == nv) mju_cholSolve(d->qacc, A, rhs, nv);
+    mj_freeStack(d);
+    if (rank != nv) {
+        log_error(inst, "t = %g s: the mass matrix with the coupling terms is not positive "
+                  "definite (a negative stiffness or damping at a port?)", inst->time);
+        return false;
+    }
+    mj_Euler(m, d);
+    mj_step1(m, d);
+    return mujoco_finite(inst, mj);
 }
 
 int mujoco_id(const Instance *inst, const MujocoModel *mj, mjtObj type, const char *name) {

@@ -33,6 +33,42 @@ void mujoco_apply_wrench(MujocoModel *mj, const double wrench[6], const double p
 void mujoco_site_pose(const MujocoModel *mj, int site, double pose[7]);
 void mujoco_site_twist(const MujocoModel *mj, int site, double twist[6]);
 
+/* ---- A stiff coupling port, integrated implicitly ----------------------------------------------
+ * The coupling spring-damper (coupling.fmu) is far stiffer than what an explicit force allows at
+ * the internal steps of the human and exoskeleton: the paper's 2.86 kN m/deg against the hand's
+ * inertia oscillates at about 7000 rad/s. A port linearizes the spring seen at a site over one
+ * communication step: the wrench input F_in, sampled at the communication point, is applied as
+ *   F(t) = F_in - K dx(t) - D dv(t)                       (dx, dv: site motion since that point)
+ * with K, D the coupling's stiffness and damping per world axis (coupling.fmu's port_stiffness and
+ * port_damping), and the change of F within each internal step is integrated with implicit Euler.
+ * The wrench at each communication point is still exactly the coupling FMU's; with K = D = 0 the
+ * port is the plain explicit input. */
+typedef struct {
+    int site;            /* where the wrench acts */
+    double pos0[3];      /* site pose and twist at the start of the communication step */
+    double mat0[9];
+    double twist0[6];
+} MujocoPort;
+
+/* Remember the site's pose and twist (call at the first internal step of a communication step;
+ * needs positions and velocities computed). */
+void mujoco_port_begin(const MujocoModel *mj, MujocoPort *port);
+
+/* The wrench to apply now: F_in - K dx - D dv. */
+void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const double F_in[6],
+                        const double K[6], const double D[6], double F[6]);
+
+/* One semi-implicit Euler step of length h in which joint damping and the ports' K and D act
+ * implicitly. Before: positions and velocities computed for the current state (mj_step1) and
+ * qfrc_applied set, ports' wrenches included. After: the new state, with mj_step1 done on it.
+ * The model must integrate with mujoco_use_implicit_ports() set. Returns false (logged) if the
+ * mass matrix with the port terms is not positive definite or the state diverged. */
+bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *ports,
+                          const double *const K[], const double *const D[], int nports);
+
+/* Switch the model to the integrator mujoco_step_implicit() completes (Euler, its damping off). */
+void mujoco_use_implicit_ports(MujocoModel *mj);
+
 /* Id of a named object, logging an error that names it when it is missing (returns -1). */
 int mujoco_id(const Instance *inst, const MujocoModel *mj, mjtObj type, const char *name);
 
