@@ -12,7 +12,7 @@ import sys
 import time
 from pathlib import Path
 
-from master import build, identify
+from master import build, identify, study
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 
@@ -51,6 +51,15 @@ def main(argv: list[str] | None = None) -> int:
         "identify", help="make the drilling demonstration and identify its kinematic synergies")
     identify.add_arguments(identify_parser)
 
+    study_parser = commands.add_parser(
+        "study", help="run all studies of the paper's evaluation and write their report")
+    study.add_arguments(study_parser)
+
+    report_parser = commands.add_parser("report", help="figures and summary from result files")
+    report_parser.add_argument("results", type=Path, nargs="+", help="result files (.csv or .parquet)")
+    report_parser.add_argument("--out", type=Path, default=None,
+                               help="folder of the figures and summary (default: the first result's)")
+
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
                         format="%(name)s: %(message)s")
@@ -58,6 +67,11 @@ def main(argv: list[str] | None = None) -> int:
         return build.main(args.names + (["--force"] if args.force else []))
     if args.command == "identify":
         return identify.identify_command(args)
+    if args.command == "study":
+        return study.study_command(args)
+    if args.command == "report":
+        from master import report  # matplotlib and MuJoCo: only when the command runs
+        return report.report_command(args)
     command = {"run": _run, "variables": _variables, "validate": _validate,
                "export-ssp": _export_ssp}[args.command]
     from master.instance import FmuError

@@ -172,6 +172,11 @@ class Network:
             instance.restore_state()
             self._version[name] += 1
 
+    def outputs_changed(self) -> None:
+        """Every FMU's outputs may have changed (e.g. on leaving initialization mode)."""
+        for name in self.names:
+            self._version[name] += 1
+
     def measure_bonds(self) -> None:
         """Power residual of every bond, from the values the FMUs hold after a step."""
         for i, bond in enumerate(self.bonds):
@@ -365,6 +370,8 @@ def _initialize(system: System, network: Network) -> None:
     network.exchange()
     for instance in network.instances.values():
         instance.exit_initialization()
+    # Leaving initialization moves outputs (the exoskeleton's handle to the hand): exchange anew.
+    network.outputs_changed()
     network.exchange()
     bad = network.non_finite_input()
     if bad:

@@ -62,6 +62,8 @@ CONNECTIONS: tuple[Link, ...] = (
     Link("coupling.F_Hc", "human.F_Hc"),
     Link("coupling.F_Ec", "exoskeleton.F_Ec"),
     # The coupling's stiffness and damping, for the sides' implicit integration of the spring.
+    Link("coupling.port_stiffness", "human.K_Hc"),
+    Link("coupling.port_damping", "human.D_Hc"),
     Link("coupling.port_stiffness", "exoskeleton.K_Ec"),
     Link("coupling.port_damping", "exoskeleton.D_Ec"),
     Link("process.F_Ee", "exoskeleton.F_Ee"),

@@ -1,27 +1,27 @@
-# Drilling with the exoskeleton: the system of Fig. 4 of Kuehn et al. (SIMPAR 2018).
+# Study 1 of the paper's evaluation (Kuehn et al. 2018, Sec. V), the main job: the human drills two
+# holes under latent-space control (eq. 6-10) while wearing the exoskeleton with gravity compensation
+# (eq. 2); the process wrench of eq. (15) acts on the tool tip from wall contact to full depth.
 # Connections, power bonds, the initial handle pose (taken from the hand) and the Gauss-Seidel order
-# are the Fig. 4 defaults of master/topology.py. The coupling (eq. 12-14: k_t = 5 kN/m,
-# k_r = 2.86 kN m/deg) and the process wrench (eq. 15: [0 0 -10] N, [0 0 -2] N m over two drilling
-# cycles) use the paper's values, which are their FMUs' defaults. The latent-space trajectory
-# (q_Ld, qd_Ld) is to be fed from a table once the synergy data set exists; until then the human
-# holds its mean posture.
-description: drilling with exoskeleton assistance (Fig. 4 system, paper parameters)
+# are the Fig. 4 defaults of master/topology.py. The paper's values are the FMUs' defaults: muscle
+# gains K = 4 MN/m, D = 60 kN s/m, T^-1 = 100 1/s (Sec. V-B), coupling k_t = 5 kN/m,
+# k_r = 2.86 kN m/deg (eq. 13-14), process [0 0 -10] N, [0 0 -2] N m from 2.0 to 3.5 s and from
+# 6.0 to 7.5 s (eq. 15), the windows the drilling path is timed to. The other studies extend this file.
+extends: data/drilling_latent_control.yaml  # W, s, q_bar, q_H0, latent trajectory: `exocosim identify`
+description: latent-space control, exoskeleton with gravity compensation, process wrench on
 fmus:
   human: human
   coupling: coupling
-  exoskeleton: exoskeleton
   process: process
+  exoskeleton: exoskeleton
 parameters:
-  human: {mode: latent}
   exoskeleton: {mode: gravity_compensation}
-start: 0.0
 stop: 10.0
 step: 1.0e-3
 algorithm: {name: gauss_seidel}
 record:
-  variables: [human.q_H, human.qd_H, human.hand_pose, human.u, human.xi, human.q_L,
+  interval: 0.01
+  variables: [human.q_H, human.qd_H, human.q_L, human.u, human.xi, human.hand_pose,
               exoskeleton.q_E, exoskeleton.tau_m, exoskeleton.handle_pose,
               coupling.F_Hc, coupling.r, coupling.phi, coupling.energy, coupling.power,
               process.F_Ee]
-  interval: 0.01
 output: drilling.csv

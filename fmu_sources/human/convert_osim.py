@@ -746,7 +746,7 @@ class MjcfWriter:
         side = self.add_site(wrap.body, f"side_{name}", frame.pos + 2.0 * radius * outwards, group="4")
         return geom, side
 
-    def write(self, paths: list, home: dict) -> str:
+    def write(self, paths: list, home: dict, numerics: dict | None = None) -> str:
         root = ET.Element("mujoco", model="human")
         ET.SubElement(root, "compiler", angle="radian", autolimits="true")
         ET.SubElement(root, "option", timestep=f"{TIMESTEP}", integrator="implicitfast",
@@ -789,6 +789,10 @@ class MjcfWriter:
                 for geom in (g for g in path.geoms if g.after == i):
                     side = {"sidesite": geom.side} if geom.side else {}
                     ET.SubElement(spatial, "geom", geom=geom.name, **side)
+        if numerics:
+            custom = ET.SubElement(root, "custom")
+            for name, value in numerics.items():
+                ET.SubElement(custom, "numeric", name=name, data=f"{value:.6g}")
         keyframe = ET.SubElement(root, "keyframe")
         ET.SubElement(keyframe, "key", name="home", qpos=fmt([home[j] for j in JOINT_ORDER]))
         ET.indent(root)
@@ -867,7 +871,19 @@ def convert(osim: Path, mapping: Path) -> str:
     objects = wrap_objects(model, frames)
     for path in paths:
         place_wraps(path, objects, geometry, writer)
-    return f"<!-- {HEADER} -->\n{writer.write(paths, home)}\n"
+    numerics = {"conoid_rest_length": conoid_rest_length(geometry)}
+    return f"<!-- {HEADER} -->\n{writer.write(paths, home, numerics)}\n"
+
+
+def conoid_rest_length(home: HomeGeometry) -> float:
+    """The conoid ligament's rest length: its points' distance in the home posture.
+
+    DAS3's real-time model gives 17.4 mm, but with its attachment points in the OpenSim segment
+    frames the points are 47 mm apart in OpenSim's default posture, 51 mm at home and never closer
+    than 24.5 mm within the AC ranges: the ligament would always pull (0.6-2.7 kN). Taking the home
+    distance keeps DAS3's points and stiffness with the ligament just taut at home, tension-only."""
+    return float(np.linalg.norm(home.world("clavicle", CONOID_CLAVICLE)
+                                - home.world("scapula", CONOID_SCAPULA)))
 
 
 def main(argv: list | None = None) -> int:

@@ -1,26 +1,38 @@
-"""The stiff coupling against the exoskeleton: implicit ports keep the paper's stiffness stable.
+"""The stiff coupling against each side: implicit ports keep the paper's stiffness stable.
 
-The hand is replaced by a fixed anchor pose near the handle; the exoskeleton (gravity compensation)
-and coupling.fmu are stepped Gauss-Seidel at a 1 ms communication step, as the master does.
+The partner is replaced by a fixed anchor pose near the port; the side FMU and coupling.fmu are
+stepped Gauss-Seidel at a 1 ms communication step, as the master does.
 """
 
 import numpy as np
 import pytest
 
 
-def couple_to_anchor(open_fmu, implicit: bool, steps: int = 500, h: float = 1e-3):
-    exo = open_fmu("exoskeleton").initialize()
+SIDES = {  # FMU: (its port pose, twist, wrench input, stiffness and damping inputs)
+    "exoskeleton": ("handle_pose", "handle_twist", "F_Ec", "K_Ec", "D_Ec"),
+    "human": ("hand_pose", "hand_twist", "F_Hc", "K_Hc", "D_Hc"),
+}
+
+
+def couple_to_anchor(open_fmu, implicit: bool, side: str = "exoskeleton", steps: int = 500,
+                     h: float = 1e-3):
+    pose, twist, wrench, stiffness, damping = SIDES[side]
+    fmu = open_fmu(side).initialize()
     coupling = open_fmu("coupling").initialize()
-    anchor = exo["handle_pose"].copy()
+    anchor = fmu[pose].copy()
     anchor[:3] += [0.004, -0.003, 0.002]
-    coupling["hand_pose"], coupling["hand_twist"] = anchor, np.zeros(6)
+    # The anchor takes the partner's place: the handle for the human, the hand for the exoskeleton.
+    partner = ("handle_pose", "handle_twist") if side == "human" else ("hand_pose", "hand_twist")
+    own = ("hand_pose", "hand_twist") if side == "human" else ("handle_pose", "handle_twist")
+    coupling[partner[0]], coupling[partner[1]] = anchor, np.zeros(6)
+    force = "F_Hc" if side == "human" else "F_Ec"
     offsets = []
     for _ in range(steps):
-        coupling["handle_pose"], coupling["handle_twist"] = exo["handle_pose"], exo["handle_twist"]
-        exo["F_Ec"] = coupling["F_Ec"]
+        coupling[own[0]], coupling[own[1]] = fmu[pose], fmu[twist]
+        fmu[wrench] = coupling[force]
         if implicit:
-            exo["K_Ec"], exo["D_Ec"] = coupling["port_stiffness"], coupling["port_damping"]
-        exo.step(h)
+            fmu[stiffness], fmu[damping] = coupling["port_stiffness"], coupling["port_damping"]
+        fmu.step(h)
         offsets.append(np.linalg.norm(coupling["r"]))
     return np.array(offsets), coupling
 
@@ -38,3 +50,18 @@ def test_paper_stiffness_is_stable_with_implicit_ports(open_fmu):
 def test_explicit_exchange_at_the_paper_stiffness_diverges(open_fmu):
     with pytest.raises(Exception):
         couple_to_anchor(open_fmu, implicit=False)
+
+
+@pytest.mark.parametrize("implicit", [True, False])
+def test_the_human_hand_held_at_the_paper_stiffness(open_fmu, implicit):
+    """The human (its controller holding the home posture) with the hand in the stiff coupling:
+    stable with the implicit port, divergent when the wrench is only held."""
+    if not implicit:
+        with pytest.raises(Exception):
+            couple_to_anchor(open_fmu, implicit=False, side="human", steps=200)
+        return
+    offsets, coupling = couple_to_anchor(open_fmu, implicit=True, side="human", steps=500)
+    assert np.all(np.isfinite(offsets))
+    # The hand ends between its own posture target and the anchor 5.4 mm away, at rest.
+    assert offsets[-1] < 5.4e-3
+    assert np.ptp(offsets[-50:]) < 2e-5

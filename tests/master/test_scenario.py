@@ -79,7 +79,8 @@ def test_fig4_defaults_keep_only_present_fmus():
     links = topology.present(topology.CONNECTIONS, fmus)
     assert [(l.source, l.target) for l in links] == [
         ("human.hand_pose", "coupling.hand_pose"), ("human.hand_twist", "coupling.hand_twist"),
-        ("coupling.F_Hc", "human.F_Hc")]
+        ("coupling.F_Hc", "human.F_Hc"), ("coupling.port_stiffness", "human.K_Hc"),
+        ("coupling.port_damping", "human.D_Hc")]
     assert [b.force for b in topology.present(topology.POWER_BONDS, fmus)] == ["coupling.F_Hc"]
     assert topology.present(topology.INITIAL_COPIES, fmus) == []
 

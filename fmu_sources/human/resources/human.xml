@@ -391,6 +391,9 @@
       <site site="FCU_p4" />
     </spatial>
   </tendon>
+  <custom>
+    <numeric name="conoid_rest_length" data="0.0513813" />
+  </custom>
   <keyframe>
     <key name="home" qpos="-0.596228 0.140103 0.514755 0.929338 -0.0686358 -0.190271 0.93 0.4 -0.84 1.47 0.83 -0.3" />
   </keyframe>

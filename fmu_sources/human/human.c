@@ -1,0 +1,680 @@
+/* The human FMU: the musculoskeletal plant of eq. (3)-(4) on MuJoCo with its motor controller.
+ *
+ * MuJoCo integrates the skeleton (12 hinges, soft joint limits and passive damping from the model
+ * file). Everything else is computed here and applied as generalized forces through qfrc_applied,
+ * once per internal step, between mj_step1 (positions, velocities, tendon lengths and moment arms)
+ * and mj_step2 (accelerations, integration), linearly implicit (see "Linearly implicit
+ * integration" below):
+ *   - muscle forces F_M = f(u, l_M, l̇_M) (muscle.c) as joint torques J_M^T F_M, J_M = -∂l_M/∂q;
+ *   - scapulothoracic contact of TS and AI and the conoid ligament (scapula.c), part of h_H;
+ *   - the wrenches F_Hc and F_hand at the hand point H_c, J_Hc^T F.
+ * The activations come from the input, are zero, or are integrated by the muscle-force controller
+ * (controller.c) as a state of this FMU, together with the effort ξ = ∫ u dt (eq. 16).
+ *
+ * The model file resources/human.xml provides: 12 hinge joints in the order of HUMAN_JOINTS,
+ * 42 spatial tendons (the muscle elements) whose 5 user numbers are F_max [N], optimal fibre length
+ * [m], tendon slack length [m], pennation at optimal length [rad], maximum contraction velocity
+ * [optimal lengths/s], and the sites hand_grip (H_c), TS, AI, conoid_clavicle, conoid_scapula and
+ * thorax_ellipsoid (size = radii). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "controller.h"
+#include "mujoco_model.h"
+#include "muscle.h"
+#include "scapula.h"
+
+#define NQ HUMAN_DOF
+#define NM HUMAN_MUSCLES
+
+static const char *const HUMAN_JOINTS[NQ] = {"SC_y", "SC_z", "SC_x", "AC_y",  "AC_z", "AC_x",
+                                             "GH_y", "GH_z", "GH_yy", "EL_x", "PS_y", "RC_x"};
+
+/* Scapulothoracic gliding of the DAS3 real-time model (reference/human_model_facts.md), unless the
+ * model file overrides a number with a <custom><numeric> of the same name. DAS3 smooths its
+ * dimensionless ellipsoid function with eps = 0.01; near the surface that function is about
+ * -2 d / r, so in depth the smoothing is eps r / 2 with r the mean radius (0.7 mm for the DAS3
+ * thorax). */
+static const struct {
+    const char *name;
+    double value;
+} SCAPULA_NUMBERS[] = {
+    {"thorax_contact_stiffness", 20000.0}, /* N/m */
+    {"thorax_contact_eps", 0.01},          /* dimensionless */
+    {"conoid_stiffness", 80000.0},         /* N/m */
+    {"conoid_rest_length", 0.0174},        /* m */
+};
+enum { CONTACT_STIFFNESS, CONTACT_EPS, CONOID_STIFFNESS, CONOID_REST_LENGTH };
+
+/* Joints of an arm move below about 50 rad/s; faster means the integration went unstable. */
+#define MAX_JOINT_SPEED 200.0 /* rad/s */
+
+typedef struct {
+    MujocoModel mj;
+    int hand_site, hand_body, ts_site, ai_site, conoid_clavicle_site, conoid_scapula_site;
+    MujocoPort hand; /* the coupling acts at H_c, integrated implicitly (K_Hc, D_Hc) */
+    MuscleParameters muscle[NM]; /* as in the model file, before the strength scale */
+    ThoraxContact thorax;
+    Ligament conoid;
+    LatentSpace latent;
+    int warnings[3]; /* MuJoCo's bad qpos/qvel/qacc warning counts seen so far */
+    /* mjData's position and velocity quantities belong to the current qpos, qvel: the outputs
+     * computed them, and the next step need not do it again. */
+    bool kinematics_current;
+
+    /* State beyond MuJoCo's: the activations, the effort integral, the joint limits' work. */
+    double u[NM];
+    double xi[NM];
+    double limit_work;
+
+    /* The plant evaluated at the current positions and velocities (evaluate_plant). */
+    double J_M[NM][NQ];
+    MuscleState muscle_state[NM];
+    double site_jac[4][3][NQ]; /* translational Jacobians of TS, AI, conoid scapula and clavicle */
+    PointContact contact[2];   /* TS, AI */
+    LigamentForce ligament;
+    DesiredForces desired;
+    ActivationStep activation; /* eq. (9) over the current step (controller modes) */
+} Human;
+
+enum { SITE_TS, SITE_AI, SITE_CONOID_SCAPULA, SITE_CONOID_CLAVICLE };
+
+/* ---- reading the model file ------------------------------------------------------------------ */
+
+static bool check_joints(const Instance *inst, const mjModel *m) {
+    if (m->nq != NQ || m->nv != NQ || m->ntendon != NM || m->nuser_tendon < 5) {
+        log_error(inst, "human.xml must have %d hinge joints and %d tendons with 5 user numbers "
+                        "(has nq = %d, ntendon = %d, nuser_tendon = %d)",
+                  NQ, NM, m->nq, m->ntendon, (int)m->nuser_tendon);
+        return false;
+    }
+    for (int j = 0; j < NQ; j++) {
+        int id = mj_name2id(m, mjOBJ_JOINT, HUMAN_JOINTS[j]);
+        if (id != j || m->jnt_type[j] != mjJNT_HINGE) {
+            log_error(inst, "human.xml: joint %d must be the hinge %s", j + 1, HUMAN_JOINTS[j]);
+            return false;
+        }
+    }
+    return true;
+}
+
+static bool read_muscles(const Instance *inst, Human *h) {
+    const mjModel *m = h->mj.m;
+    for (int i = 0; i < NM; i++) {
+        const mjtNum *user = m->tendon_user + i * m->nuser_tendon;
+        h->muscle[i] = (MuscleParameters){.f_max = user[0], .l_opt = user[1], .l_slack = user[2],
+                                          .pennation = user[3], .v_max = user[4]};
+        const char *problem = muscle_parameters_problem(&h->muscle[i]);
+        if (problem) {
+            log_error(inst, "human.xml: tendon %s: %s", mj_id2name(m, mjOBJ_TENDON, i), problem);
+            return false;
+        }
+    }
+    return true;
+}
+
+/* A scapula number: the model file's <numeric> of that name if there is one, else DAS3's. */
+static double scapula_number(const mjModel *m, int which) {
+    int id = mj_name2id(m, mjOBJ_NUMERIC, SCAPULA_NUMBERS[which].name);
+    return id >= 0 && m->numeric_size[id] >= 1 ? m->numeric_data[m->numeric_adr[id]]
+                                                : SCAPULA_NUMBERS[which].value;
+}
+
+static bool find_sites(const Instance *inst, Human *h) {
+    const MujocoModel *mj = &h->mj;
+    h->hand_site = mujoco_id(inst, mj, mjOBJ_SITE, "hand_grip");
+    h->ts_site = mujoco_id(inst, mj, mjOBJ_SITE, "TS");
+    h->ai_site = mujoco_id(inst, mj, mjOBJ_SITE, "AI");
+    h->conoid_clavicle_site = mujoco_id(inst, mj, mjOBJ_SITE, "conoid_clavicle");
+    h->conoid_scapula_site = mujoco_id(inst, mj, mjOBJ_SITE, "conoid_scapula");
+    int thorax = mujoco_id(inst, mj, mjOBJ_SITE, "thorax_ellipsoid");
+    if (h->hand_site < 0 || h->ts_site < 0 || h->ai_site < 0 || h->conoid_clavicle_site < 0 ||
+        h->conoid_scapula_site < 0 || thorax < 0)
+        return false;
+    const mjModel *m = mj->m;
+    if (m->site_bodyid[thorax] != 0) {
+        log_error(inst, "human.xml: the site thorax_ellipsoid must belong to the world body");
+        return false;
+    }
+    h->hand_body = m->site_bodyid[h->hand_site];
+    h->hand.site = h->hand_site;
+    ThoraxContact *c = &h->thorax;
+    memcpy(c->centre, m->site_pos + 3 * thorax, sizeof c->centre);
+    memcpy(c->radii, m->site_size + 3 * thorax, sizeof c->radii);
+    mju_quat2Mat(c->rotation, m->site_quat + 4 * thorax);
+    double mean_radius = cbrt(c->radii[0] * c->radii[1] * c->radii[2]);
+    c->stiffness = scapula_number(m, CONTACT_STIFFNESS);
+    c->smoothing = scapula_number(m, CONTACT_EPS) * mean_radius / 2;
+    h->conoid = (Ligament){.stiffness = scapula_number(m, CONOID_STIFFNESS),
+                           .rest_length = scapula_number(m, CONOID_REST_LENGTH)};
+    if (!(c->stiffness >= 0 && c->smoothing > 0 && h->conoid.stiffness >= 0 &&
+          h->conoid.rest_length >= 0)) {
+        log_error(inst, "human.xml: scapula numbers must be >= 0 (eps > 0)");
+        return false;
+    }
+    return true;
+}
+
+fmi2Status model_instantiate(Instance *inst) {
+    Human *h = calloc(1, sizeof *h);
+    if (!h) {
+        log_error(inst, "out of memory");
+        return fmi2Error;
+    }
+    inst->model = h;
+    if (!mujoco_load(inst, "human.xml", &h->mj) || !check_joints(inst, h->mj.m) ||
+        !read_muscles(inst, h) || !find_sites(inst, h))
+        return fmi2Error;
+    /* Geom collisions play no part (the scapulothoracic contact is the penalty law here), and a
+     * numerical failure must surface as an error, not as a silent reset of the state. The implicit
+     * force terms assume MuJoCo's implicitfast step (M + h D_joint). */
+    h->mj.m->opt.disableflags |= mjDSBL_CONTACT | mjDSBL_AUTORESET;
+    h->mj.m->opt.integrator = mjINT_IMPLICITFAST;
+    return fmi2OK;
+}
+
+void model_free(Instance *inst) {
+    Human *h = inst->model;
+    if (!h) return;
+    mujoco_free(&h->mj);
+    free(h);
+    inst->model = NULL;
+}
+
+/* ---- initialization -------------------------------------------------------------------------- */
+
+/* Add the payload to the hand body: mass, centre of mass and inertia combined by the parallel-axis
+ * theorem, so gravity, inertia and Coriolis forces of the held object all follow from MuJoCo. */
+static void add_payload(const Instance *inst, Human *h) {
+    mjModel *m = h->mj.m;
+    double m_p = inst->v.payload_mass;
+    if (m_p <= 0) return;
+    int b = h->hand_body, s = h->hand_site;
+    double R_site[9], R_hand[9], c_p[3], c_h[3], c[3];
+    mju_quat2Mat(R_site, m->site_quat + 4 * s);
+    mju_quat2Mat(R_hand, m->body_iquat + 4 * b);
+    mju_mulMatVec(c_p, R_site, inst->v.payload_offset, 3, 3);
+    mju_addTo(c_p, m->site_pos + 3 * s, 3);
+    mju_copy(c_h, m->body_ipos + 3 * b, 3);
+    double m_h = m->body_mass[b], total = m_h + m_p;
+    for (int i = 0; i < 3; i++) c[i] = (m_h * c_h[i] + m_p * c_p[i]) / total;
+
+    /* I = R_h diag(I_h) R_h^T + R_s diag(I_p) R_s^T + point-mass terms about the new centre. */
+    double I[9] = {0};
+    const double *parts[2][3] = {{R_hand, m->body_inertia + 3 * b, c_h},
+                                 {R_site, inst->v.payload_inertia, c_p}};
+    const double masses[2] = {m_h, m_p};
+    for (int k = 0; k < 2; k++) {
+        const double *R = parts[k][0], *diag = parts[k][1], *x = parts[k][2];
+        double r[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]}, r2 = mju_dot(r, r, 3);
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) {
+                double rot = 0;
+                for (int a = 0; a < 3; a++) rot += R[3 * i + a] * diag[a] * R[3 * j + a];
+                I[3 * i + j] += rot + masses[k] * ((i == j) * r2 - r[i] * r[j]);
+            }
+    }
+    double eigval[3], eigvec[9], quat[4];
+    mju_eig3(eigval, eigvec, quat, I);
+    m->body_mass[b] = total;
+    mju_copy(m->body_ipos + 3 * b, c, 3);
+    mju_copy(m->body_iquat + 4 * b, quat, 4);
+    mju_copy(m->body_inertia + 3 * b, eigval, 3);
+    mj_setConst(m, h->mj.d);
+}
+
+/* At rest in q_H0: also what the outputs show during initialization mode, so an importer can
+ * place the exoskeleton's handle at the hand before the simulation starts. */
+static void set_initial_posture(const Instance *inst, Human *h) {
+    mj_resetData(h->mj.m, h->mj.d);
+    mju_copy(h->mj.d->qpos, inst->v.q_H0, NQ);
+    mj_forward(h->mj.m, h->mj.d);
+    h->kinematics_current = true;
+}
+
+fmi2Status model_initialize(Instance *inst) {
+    Human *h = inst->model;
+    mjModel *m = h->mj.m;
+    mjData *d = h->mj.d;
+    const char *problem = latent_space_init(&h->latent, inst->v.W, inst->v.s, inst->v.q_bar);
+    if (problem) {
+        log_error(inst, "parameter W: %s", problem);
+        return fmi2Error;
+    }
+    add_payload(inst, h);
+    for (int j = 0; j < NQ; j++) m->dof_damping[j] *= inst->v.damping_scale;
+    set_initial_posture(inst, h);
+    for (int w = 0; w < 3; w++) h->warnings[w] = d->warning[mjWARN_BADQPOS + w].number;
+    memset(h->xi, 0, sizeof h->xi);
+    h->limit_work = 0;
+    for (int i = 0; i < NM; i++)
+        h->u[i] = inst->v.mode == MODE_ACTIVATION ? fmin(1.0, fmax(0.0, inst->v.u_in[i])) : 0;
+    for (int j = 0; j < NQ; j++) {
+        if (m->jnt_limited[j] && (inst->v.q_H0[j] < m->jnt_range[2 * j] ||
+                                  inst->v.q_H0[j] > m->jnt_range[2 * j + 1]))
+            log_warning(inst, "q_H0[%d] = %g rad (%s) is outside the joint range [%g, %g]", j + 1,
+                        inst->v.q_H0[j], HUMAN_JOINTS[j], m->jnt_range[2 * j],
+                        m->jnt_range[2 * j + 1]);
+    }
+    return fmi2OK;
+}
+
+/* ---- the plant ------------------------------------------------------------------------------- */
+
+/* J_M = -ten_J (MuJoCo's tendon Jacobian ∂l/∂q, stored sparse by row). */
+static void muscle_jacobian(const mjModel *m, const mjData *d, double J_M[NM][NQ]) {
+    memset(J_M, 0, sizeof(double) * NM * NQ);
+    for (int i = 0; i < NM; i++) {
+        int adr = m->ten_J_rowadr[i];
+        for (int k = 0; k < m->ten_J_rownnz[i]; k++)
+            J_M[i][m->ten_J_colind[adr + k]] = -d->ten_J[adr + k];
+    }
+}
+
+static double site_velocity(const double jac[3][NQ], const double *qvel, int axis) {
+    double v = 0;
+    for (int j = 0; j < NQ; j++) v += jac[axis][j] * qvel[j];
+    return v;
+}
+
+/* Muscle, contact and ligament forces at the current positions and velocities, for activations u.
+ * Needs mj_fwdPosition and mj_fwdVelocity (or mj_step1) to have run. */
+static void evaluate_plant(const Instance *inst, Human *h, const double u[NM]) {
+    const mjModel *m = h->mj.m;
+    const mjData *d = h->mj.d;
+    muscle_jacobian(m, d, h->J_M);
+    for (int i = 0; i < NM; i++) {
+        MuscleParameters p = h->muscle[i];
+        p.f_max *= inst->v.strength[i];
+        muscle_evaluate(&p, u[i], d->ten_length[i], d->ten_velocity[i], &h->muscle_state[i]);
+    }
+    const int sites[4] = {h->ts_site, h->ai_site, h->conoid_scapula_site, h->conoid_clavicle_site};
+    for (int k = 0; k < 4; k++)
+        mj_jacSite(m, d, &h->site_jac[k][0][0], NULL, sites[k]);
+    h->thorax.damping = inst->v.contact_damping;
+    for (int k = 0; k < 2; k++) {
+        double v[3];
+        for (int a = 0; a < 3; a++) v[a] = site_velocity(h->site_jac[k], d->qvel, a);
+        thorax_contact(&h->thorax, d->site_xpos + 3 * sites[k], v, &h->contact[k]);
+    }
+    ligament_evaluate(&h->conoid, d->site_xpos + 3 * h->conoid_clavicle_site,
+                      d->site_xpos + 3 * h->conoid_scapula_site, &h->ligament);
+}
+
+/* qfrc_applied = J_M^T F + point forces of contact and ligament + wrenches at H_c. */
+static void apply_forces(const Instance *inst, Human *h, const double F[NM]) {
+    mjData *d = h->mj.d;
+    double *qfrc = d->qfrc_applied;
+    for (int j = 0; j < NQ; j++) {
+        qfrc[j] = 0;
+        for (int i = 0; i < NM; i++) qfrc[j] += h->J_M[i][j] * F[i];
+    }
+    const double *point_force[4] = {h->contact[0].force, h->contact[1].force, h->ligament.force,
+                                    h->ligament.force};
+    const double sign[4] = {1, 1, 1, -1}; /* the clavicle point gets the ligament's reaction */
+    for (int k = 0; k < 4; k++)
+        for (int j = 0; j < NQ; j++)
+            for (int a = 0; a < 3; a++)
+                qfrc[j] += sign[k] * h->site_jac[k][a][j] * point_force[k][a];
+    double wrench[6];
+    mujoco_port_wrench(&h->mj, &h->hand, inst->v.F_Hc, inst->v.K_Hc, inst->v.D_Hc, wrench);
+    for (int a = 0; a < 6; a++) wrench[a] += inst->v.F_hand[a];
+    mujoco_apply_wrench(&h->mj, wrench, d->site_xpos + 3 * h->hand_site, h->hand_body);
+}
+
+/* ---- the controller -------------------------------------------------------------------------- */
+
+/* F_Md of the active control law at the current state and inputs (zero without a controller),
+ * with its derivatives for a step. */
+static void desired_forces(const Instance *inst, Human *h, bool derivatives) {
+    const mjData *d = h->mj.d;
+    const ModelVariables *v = &inst->v;
+    if (v->mode == MODE_LATENT)
+        desired_forces_latent(&h->latent, h->J_M, d->qpos, d->qvel, v->q_Ld, v->qd_Ld,
+                              (MuscleImpedance){.K = v->K_ML, .D = v->D_ML},
+                              (MuscleImpedance){.K = v->K_MP, .D = v->D_MP}, derivatives,
+                              &h->desired);
+    else if (v->mode == MODE_JOINT)
+        desired_forces_joint(h->J_M, d->qpos, d->qvel, v->q_Hd, v->qd_Hd,
+                             (MuscleImpedance){.K = v->K_MJ, .D = v->D_MJ}, derivatives,
+                             &h->desired);
+    else
+        memset(&h->desired, 0, sizeof h->desired);
+}
+
+/* The activations that act now: the state of the muscle-force controller, or the clipped input. */
+static void current_activation(const Instance *inst, const Human *h, double u[NM]) {
+    for (int i = 0; i < NM; i++) {
+        switch (inst->v.mode) {
+        case MODE_ACTIVATION: u[i] = fmin(1.0, fmax(0.0, inst->v.u_in[i])); break;
+        case MODE_PASSIVE: u[i] = 0; break;
+        default: u[i] = h->u[i];
+        }
+    }
+}
+
+static bool controlled(const Instance *inst) {
+    return inst->v.mode == MODE_LATENT || inst->v.mode == MODE_JOINT;
+}
+
+/* Eq. (9) with F_Md at the start of the step: the predicted activations and forces. */
+static void predict_activation(const Instance *inst, Human *h, double dt) {
+    double F_M[NM], psi[NM], psi_min[NM];
+    for (int i = 0; i < NM; i++) {
+        F_M[i] = h->muscle_state[i].force;
+        psi[i] = h->muscle_state[i].psi;
+        psi_min[i] = inst->v.psi_min * h->muscle[i].f_max * inst->v.strength[i];
+    }
+    activation_predict(&h->desired, F_M, psi, psi_min, inst->v.T_inv, dt, h->u, &h->activation);
+}
+
+/* ---- stepping -------------------------------------------------------------------------------- */
+
+static bool stable(const Instance *inst, Human *h) {
+    const mjData *d = h->mj.d;
+    static const char *const what[3] = {"positions", "velocities", "accelerations"};
+    for (int w = 0; w < 3; w++) {
+        int count = d->warning[mjWARN_BADQPOS + w].number;
+        if (count != h->warnings[w]) {
+            h->warnings[w] = count;
+            log_error(inst, "the simulation diverged at t = %g s: MuJoCo reports bad %s (reduce "
+                            "internal_step or the controller gains)", d->time, what[w]);
+            return false;
+        }
+    }
+    if (!mujoco_finite(inst, &h->mj)) return false;
+    for (int j = 0; j < NQ; j++)
+        if (fabs(d->qvel[j]) > MAX_JOINT_SPEED) {
+            log_error(inst, "the simulation became unstable at t = %g s: |qd_H[%d]| (%s) = %g "
+                            "rad/s exceeds %g rad/s (reduce internal_step or the controller gains)",
+                      d->time, j + 1, HUMAN_JOINTS[j], fabs(d->qvel[j]), MAX_JOINT_SPEED);
+            return false;
+        }
+    return true;
+}
+
+/* Linearly implicit integration.
+ *
+ * The forces computed here change within a step more than an explicit step can follow: the
+ * muscles' force-velocity damping at high activation, the passive fibres, the stiff contact and
+ * ligament, and above all the controller, whose damping term D J_M q̇ reaches the muscles through
+ * eq. (9) within T and over a step acts like a stiffness h T^-1 D J_M^T J_M (the paper's gains
+ * would need h < 0.2 ms explicitly). So each force is taken at the end of the step, to first
+ * order: τ(q_n+1, q̇_n+1) ≈ τ_n + K h q̇_n+1 + C Δq̇ with K = ∂τ/∂q and C = ∂τ/∂q̇ (for the
+ * controller: through the change of F_Md, see controller.h; the change of J_M itself is left
+ * out). MuJoCo's step solves (M + h D_joint) Δq̇ = h f; with these forces in f it becomes
+ *   (M + h D_joint - h B) y = f_n + h K q̇_n,   B = C + h K,   y = Δq̇ / h,
+ * and adding h K q̇_n + h B y to qfrc_applied makes MuJoCo's own step take it. */
+typedef struct {
+    double B[NQ][NQ]; /* ∂τ/∂q̇ + h ∂τ/∂q */
+    double Kv[NQ];    /* ∂τ/∂q q̇_n */
+} ImplicitTerms;
+
+/* A point force F(p, v) with p = A q (A the 3 x NQ Jacobian of the point):
+ * B += A^T (∂F/∂v + h ∂F/∂p) A, Kv += A^T (∂F/∂p) A q̇. */
+static void add_point_terms(ImplicitTerms *t, const double A[3][NQ], const double stiffness[9],
+                            const double *damping, double dt, const double *qvel) {
+    double S[9], SA[3][NQ], Av[3], SAv[3];
+    for (int k = 0; k < 9; k++) S[k] = dt * stiffness[k] + (damping ? damping[k] : 0);
+    for (int i = 0; i < 3; i++) {
+        Av[i] = 0;
+        for (int b = 0; b < NQ; b++) {
+            SA[i][b] = S[3 * i] * A[0][b] + S[3 * i + 1] * A[1][b] + S[3 * i + 2] * A[2][b];
+            Av[i] += A[i][b] * qvel[b];
+        }
+    }
+    for (int i = 0; i < 3; i++)
+        SAv[i] = stiffness[3 * i] * Av[0] + stiffness[3 * i + 1] * Av[1] +
+                 stiffness[3 * i + 2] * Av[2];
+    for (int a = 0; a < NQ; a++) {
+        for (int b = 0; b < NQ; b++)
+            t->B[a][b] += A[0][a] * SA[0][b] + A[1][a] * SA[1][b] + A[2][a] * SA[2][b];
+        t->Kv[a] += A[0][a] * SAv[0] + A[1][a] * SAv[1] + A[2][a] * SAv[2];
+    }
+}
+
+/* τ = J_M^T F with F changing by k dl + c dl̇ + g dF_Md, dl = -J_M dq:
+ * B += -J_M^T diag(c + h k) J_M + J_M^T diag(g) (∂F_Md/∂q̇ + h ∂F_Md/∂q), and
+ * Kv += -J_M^T (k J_M q̇) + J_M^T (g ∂F_Md/∂q q̇). Zero weights and zero moment arms are skipped
+ * (u = 0 with slack fibres gives a muscle no term; a muscle crosses only some joints). */
+static void add_muscle_terms(const Instance *inst, const Human *h, ImplicitTerms *t, double dt,
+                             const double *qvel) {
+    bool control = controlled(inst);
+    for (int i = 0; i < NM; i++) {
+        const double *J = h->J_M[i];
+        double k = h->muscle_state[i].stiffness, c = h->muscle_state[i].damping;
+        double g = control ? h->activation.gain[i] : 0, w = -(c + dt * k);
+        double Jv = 0, dqv = 0;
+        for (int j = 0; j < NQ; j++) Jv += J[j] * qvel[j];
+        if (g > 0)
+            for (int j = 0; j < NQ; j++) dqv += h->desired.dq[i][j] * qvel[j];
+        double f = -k * Jv + g * dqv; /* ∂F/∂q q̇ */
+        for (int a = 0; a < NQ; a++) {
+            if (J[a] == 0) continue;
+            t->Kv[a] += J[a] * f;
+            if (w != 0)
+                for (int b = 0; b < NQ; b++) t->B[a][b] += w * J[a] * J[b];
+            if (g > 0)
+                for (int b = 0; b < NQ; b++)
+                    t->B[a][b] += g * J[a] * (h->desired.dqd[i][b] + dt * h->desired.dq[i][b]);
+        }
+    }
+}
+
+static void implicit_terms(const Instance *inst, const Human *h, double dt, ImplicitTerms *t) {
+    const double *qvel = h->mj.d->qvel;
+    memset(t, 0, sizeof *t);
+    add_muscle_terms(inst, h, t, dt, qvel);
+    for (int k = 0; k < 2; k++)
+        add_point_terms(t, h->site_jac[k], h->contact[k].stiffness, h->contact[k].damping, dt,
+                        qvel);
+    /* The ligament acts on the difference of its scapula and clavicle points. */
+    double relative[3][NQ];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < NQ; j++)
+            relative[i][j] = h->site_jac[SITE_CONOID_SCAPULA][i][j] -
+                             h->site_jac[SITE_CONOID_CLAVICLE][i][j];
+    add_point_terms(t, relative, h->ligament.stiffness, NULL, dt, qvel);
+    /* The coupling port: F = F_Hc - K_Hc dx - D_Hc dv at H_c, translation and rotation. */
+    double jac[2][3][NQ];
+    mj_jacSite(h->mj.m, h->mj.d, &jac[0][0][0], &jac[1][0][0], h->hand_site);
+    for (int part = 0; part < 2; part++) {
+        double stiffness[9] = {0}, damping[9] = {0};
+        for (int a = 0; a < 3; a++) {
+            stiffness[4 * a] = -inst->v.K_Hc[3 * part + a];
+            damping[4 * a] = -inst->v.D_Hc[3 * part + a];
+        }
+        add_point_terms(t, jac[part], stiffness, damping, dt, qvel);
+    }
+}
+
+/* Solves A x = b (n x n, row-major, overwritten) by Gaussian elimination with partial pivoting;
+ * false if A is singular. */
+static bool solve_linear(int n, double *A, double *b) {
+    for (int k = 0; k < n; k++) {
+        int p = k;
+        for (int i = k + 1; i < n; i++)
+            if (fabs(A[i * n + k]) > fabs(A[p * n + k])) p = i;
+        if (!(fabs(A[p * n + k]) > 0)) return false;
+        if (p != k) {
+            for (int j = 0; j < n; j++) {
+                double t = A[k * n + j];
+                A[k * n + j] = A[p * n + j];
+                A[p * n + j] = t;
+            }
+            double t = b[k];
+            b[k] = b[p];
+            b[p] = t;
+        }
+        for (int i = k + 1; i < n; i++) {
+            double f = A[i * n + k] / A[k * n + k];
+            for (int j = k; j < n; j++) A[i * n + j] -= f * A[k * n + j];
+            b[i] -= f * b[k];
+        }
+    }
+    for (int k = n - 1; k >= 0; k--) {
+        for (int j = k + 1; j < n; j++) b[k] -= A[k * n + j] * b[j];
+        b[k] /= A[k * n + k];
+    }
+    return true;
+}
+
+static fmi2Status add_implicit_force(const Instance *inst, Human *h, double dt) {
+    const mjModel *m = h->mj.m;
+    mjData *d = h->mj.d;
+    ImplicitTerms t;
+    implicit_terms(inst, h, dt, &t);
+    double A[NQ * NQ], y[NQ];
+    mj_fullM(m, d, A);
+    for (int a = 0; a < NQ; a++) {
+        for (int b = 0; b < NQ; b++) A[a * NQ + b] -= dt * t.B[a][b];
+        A[a * NQ + a] += dt * m->dof_damping[a];
+        d->qfrc_applied[a] += dt * t.Kv[a];
+        y[a] = d->qfrc_passive[a] - d->qfrc_bias[a] + d->qfrc_applied[a];
+    }
+    if (!solve_linear(NQ, A, y)) {
+        log_error(inst, "the implicit step is singular at t = %g s (reduce internal_step)",
+                  d->time);
+        return fmi2Error;
+    }
+    for (int a = 0; a < NQ; a++)
+        for (int b = 0; b < NQ; b++) d->qfrc_applied[a] += dt * t.B[a][b] * y[b];
+    return fmi2OK;
+}
+
+/* u at the end of the step from the change of F_Md the step produced. */
+static void correct_activation(Human *h, double dt, const double qvel_old[NQ]) {
+    const double *qvel = h->mj.d->qvel;
+    double dF_Md[NM], psi[NM];
+    for (int i = 0; i < NM; i++) {
+        dF_Md[i] = 0;
+        for (int j = 0; j < NQ; j++)
+            dF_Md[i] += h->desired.dq[i][j] * dt * qvel[j] +
+                        h->desired.dqd[i][j] * (qvel[j] - qvel_old[j]);
+        psi[i] = h->muscle_state[i].psi;
+    }
+    activation_correct(&h->activation, psi, dF_Md, h->u);
+}
+
+fmi2Status model_step(Instance *inst, double dt) {
+    Human *h = inst->model;
+    mjModel *m = h->mj.m;
+    mjData *d = h->mj.d;
+    m->opt.timestep = dt;
+    /* mj_step1 is mj_fwdPosition and mj_fwdVelocity (the model has no sensors or controls). */
+    if (!h->kinematics_current) mj_step1(m, d);
+    if (inst->time == inst->step_start) mujoco_port_begin(&h->mj, &h->hand);
+    double u[NM], F[NM];
+    current_activation(inst, h, u);
+    evaluate_plant(inst, h, u);
+    if (controlled(inst)) {
+        desired_forces(inst, h, true);
+        predict_activation(inst, h, dt);
+    }
+    for (int i = 0; i < NM; i++)
+        F[i] = controlled(inst) ? h->activation.force[i] : h->muscle_state[i].force;
+    apply_forces(inst, h, F);
+    if (add_implicit_force(inst, h, dt) != fmi2OK) return fmi2Error;
+    double qvel_old[NQ];
+    mju_copy(qvel_old, d->qvel, NQ);
+    mj_step2(m, d);
+    h->kinematics_current = false;
+    /* The limits' force acts with the step's mean velocity (as the kinetic energy sees it). */
+    for (int j = 0; j < NQ; j++)
+        h->limit_work += dt * d->qfrc_constraint[j] * 0.5 * (qvel_old[j] + d->qvel[j]);
+    if (controlled(inst)) correct_activation(h, dt, qvel_old);
+    else memcpy(h->u, u, sizeof h->u);
+    /* ξ integrates u linearly interpolated over the step (trapezoid). */
+    for (int i = 0; i < NM; i++) h->xi[i] += 0.5 * dt * (u[i] + h->u[i]);
+    return stable(inst, h) ? fmi2OK : fmi2Error;
+}
+
+/* ---- outputs --------------------------------------------------------------------------------- */
+
+static double energy(const Human *h, const double strength[NM]) {
+    const mjModel *m = h->mj.m;
+    mjData *d = h->mj.d;
+    mj_energyPos(m, d);
+    mj_energyVel(m, d);
+    double e = d->energy[0] + d->energy[1];
+    for (int i = 0; i < NM; i++) {
+        MuscleParameters p = h->muscle[i];
+        p.f_max *= strength[i];
+        e += muscle_passive_energy(&p, d->ten_length[i]);
+    }
+    return e + h->contact[0].energy + h->contact[1].energy + h->ligament.energy;
+}
+
+fmi2Status model_outputs(Instance *inst) {
+    Human *h = inst->model;
+    const mjModel *m = h->mj.m;
+    mjData *d = h->mj.d;
+    ModelVariables *v = &inst->v;
+    if (inst->state == STATE_INITIALIZATION) set_initial_posture(inst, h);
+    if (!h->kinematics_current) {
+        mj_fwdPosition(m, d);
+        mj_fwdVelocity(m, d);
+        h->kinematics_current = true;
+    }
+    current_activation(inst, h, v->u);
+    evaluate_plant(inst, h, v->u);
+    desired_forces(inst, h, false);
+    mju_copy(v->q_H, d->qpos, NQ);
+    mju_copy(v->qd_H, d->qvel, NQ);
+    mujoco_site_pose(&h->mj, h->hand_site, v->hand_pose);
+    mujoco_site_twist(&h->mj, h->hand_site, v->hand_twist);
+    for (int i = 0; i < NM; i++) {
+        v->l_M[i] = d->ten_length[i];
+        v->ld_M[i] = d->ten_velocity[i];
+        v->F_M[i] = h->muscle_state[i].force;
+        v->Psi[i] = h->muscle_state[i].psi;
+        v->xi[i] = h->xi[i];
+        v->F_Md[i] = h->desired.F_Md[i];
+    }
+    memcpy(v->J_M, h->J_M, sizeof v->J_M);
+    for (int j = 0; j < NQ; j++) {
+        v->tau_M[j] = 0;
+        for (int i = 0; i < NM; i++) v->tau_M[j] += h->J_M[i][j] * h->muscle_state[i].force;
+    }
+    for (int a = 0; a < 3; a++) {
+        v->F_scapula[0][a] = h->contact[0].force[a];
+        v->F_scapula[1][a] = h->contact[1].force[a];
+        v->F_scapula[2][a] = h->ligament.force[a];
+    }
+    v->scapula_depth[0] = h->contact[0].depth;
+    v->scapula_depth[1] = h->contact[1].depth;
+    double qd_L[NQ];
+    latent_coordinates(&h->latent, d->qpos, d->qvel, v->q_L, qd_L);
+    v->energy = energy(h, v->strength);
+    v->limit_work = h->limit_work;
+    return fmi2OK;
+}
+
+/* ---- FMU state: MuJoCo's integration state, then u, ξ and the limits' work ------------------- */
+
+size_t model_state_size(const Instance *inst) {
+    const Human *h = inst->model;
+    return mujoco_state_size(&h->mj) + sizeof h->u + sizeof h->xi + sizeof h->limit_work;
+}
+
+void model_save_state(const Instance *inst, void *buffer) {
+    const Human *h = inst->model;
+    char *p = buffer;
+    mujoco_save_state(&h->mj, p);
+    p += mujoco_state_size(&h->mj);
+    memcpy(p, h->u, sizeof h->u);
+    memcpy(p + sizeof h->u, h->xi, sizeof h->xi);
+    memcpy(p + sizeof h->u + sizeof h->xi, &h->limit_work, sizeof h->limit_work);
+}
+
+void model_load_state(Instance *inst, const void *buffer) {
+    Human *h = inst->model;
+    const char *p = buffer;
+    mujoco_load_state(&h->mj, p);
+    h->kinematics_current = false;
+    p += mujoco_state_size(&h->mj);
+    memcpy(h->u, p, sizeof h->u);
+    memcpy(h->xi, p + sizeof h->u, sizeof h->xi);
+    memcpy(&h->limit_work, p + sizeof h->u + sizeof h->xi, sizeof h->limit_work);
+}

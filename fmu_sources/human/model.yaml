@@ -1,0 +1,324 @@
+description: >-
+  Upper-limb human (Kuehn et al. 2018, eq. 3-11, 16): 12 skeletal DoF of DAS3 plus wrist flexion,
+  42 rigid-tendon Hill muscles acting through MuJoCo spatial tendons, scapulothoracic contact and
+  conoid ligament, and the muscle-space motor controller (latent-space or joint-space trajectory
+  control with a muscle-force loop). World frame = thorax frame, z up, SI units.
+mujoco: true
+variables:
+  # ---- parameters: plant ----
+  - name: q_H0
+    causality: parameter
+    variability: fixed
+    start: [-0.596228, 0.140103, 0.514755, 0.929338, -0.0686358, -0.190271, 0.93, 0.4, -0.84, 1.47, 0.83, -0.3]
+    unit: rad
+    description: >-
+      initial joint angles SC_y SC_z SC_x AC_y AC_z AC_x GH_y GH_z GH_yy EL_x PS_y RC_x
+      (default = the model file's keyframe 'home', a pre-drilling posture)
+  - name: payload_mass
+    causality: parameter
+    variability: fixed
+    start: 0
+    min: 0
+    unit: kg
+    description: mass rigidly held in the hand (e.g. the drill without exoskeleton)
+  - name: payload_inertia
+    causality: parameter
+    variability: fixed
+    start: [0, 0, 0]
+    min: 0
+    unit: kg.m2
+    description: principal moments of inertia of the payload about its centre of mass, along the H_c site axes
+  - name: payload_offset
+    causality: parameter
+    variability: fixed
+    start: [0, 0, 0]
+    unit: m
+    description: position of the payload's centre of mass relative to H_c, in the H_c site frame
+  - name: strength
+    causality: parameter
+    variability: tunable
+    shape: 42
+    start: 1
+    min: 0
+    unit: "1"
+    description: per-muscle scale on the maximum isometric force F_max
+  - name: damping_scale
+    causality: parameter
+    variability: fixed
+    start: 1
+    min: 0
+    unit: "1"
+    description: scale on the model file's passive joint damping (0 switches it off)
+  - name: contact_damping
+    causality: parameter
+    variability: tunable
+    start: 2
+    min: 0
+    unit: s/m
+    description: Hunt-Crossley damping of the scapulothoracic contact (0 makes it conservative)
+  # ---- parameters: motor control ----
+  - name: mode
+    type: Enumeration
+    items: [activation, passive, latent, joint]
+    causality: parameter
+    variability: fixed
+    start: latent
+    description: >-
+      source of the activations u: activation = input u_in, passive = 0, latent = eq. 6-9,
+      joint = eq. 11 and 9
+  - name: W
+    causality: parameter
+    variability: fixed
+    shape: [12, 12]
+    start: [[1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0],
+            [0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0],
+            [0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0],
+            [0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0],
+            [0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0],
+            [0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0],
+            [0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0],
+            [0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0],
+            [0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0],
+            [0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0],
+            [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0],
+            [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1]]
+    unit: "1"
+    description: synergy matrix of eq. 5 (q_H = W q_L + q_bar); its first s columns must be orthonormal
+  - name: s
+    type: Integer
+    causality: parameter
+    variability: fixed
+    start: 12
+    min: 1
+    max: 12
+    description: latent-space dimension (the paper identifies s = 2)
+  - name: q_bar
+    causality: parameter
+    variability: fixed
+    start: [-0.596228, 0.140103, 0.514755, 0.929338, -0.0686358, -0.190271, 0.93, 0.4, -0.84, 1.47, 0.83, -0.3]
+    unit: rad
+    description: mean posture of the demonstration, the origin of the latent space (eq. 5, 7)
+  - name: K_ML
+    causality: parameter
+    variability: tunable
+    shape: 42
+    start: 4.0e+6
+    min: 0
+    unit: N/m
+    description: per-muscle stiffness of the latent-space trajectory law (eq. 6; paper 4 MN/m)
+  - name: D_ML
+    causality: parameter
+    variability: tunable
+    shape: 42
+    start: 6.0e+4
+    min: 0
+    unit: N.s/m
+    description: per-muscle damping of the latent-space trajectory law (eq. 6; paper 60 kN s/m)
+  - name: K_MP
+    causality: parameter
+    variability: tunable
+    shape: 42
+    start: 4.0e+6
+    min: 0
+    unit: N/m
+    description: per-muscle stiffness of the null-space posture law (eq. 7; paper 4 MN/m)
+  - name: D_MP
+    causality: parameter
+    variability: tunable
+    shape: 42
+    start: 6.0e+4
+    min: 0
+    unit: N.s/m
+    description: per-muscle damping of the null-space posture law (eq. 7; paper 60 kN s/m)
+  - name: K_MJ
+    causality: parameter
+    variability: tunable
+    shape: 42
+    start: 4.0e+6
+    min: 0
+    unit: N/m
+    description: per-muscle stiffness of the joint-space trajectory law (eq. 11; paper 4 MN/m)
+  - name: D_MJ
+    causality: parameter
+    variability: tunable
+    shape: 42
+    start: 6.0e+4
+    min: 0
+    unit: N.s/m
+    description: per-muscle damping of the joint-space trajectory law (eq. 11; paper 60 kN s/m)
+  - name: T_inv
+    causality: parameter
+    variability: tunable
+    shape: 42
+    start: 100
+    min: 0
+    unit: 1/s
+    description: inverse time constants of the muscle-force controller (eq. 9; paper 100 1/s)
+  - name: psi_min
+    causality: parameter
+    variability: tunable
+    start: 0.05
+    min: 0
+    max: 1
+    unit: "1"
+    description: lower bound of the force-activation slope Psi in eq. 9, as a fraction of each F_max
+  - name: internal_step
+    causality: parameter
+    variability: fixed
+    start: 0.001
+    min: 1.0e-6
+    max: 0.01
+    unit: s
+    description: >-
+      fixed step of the (linearly implicit) integration of skeleton, muscles and activations;
+      see docs/human_fmu.md for its convergence
+  # ---- inputs ----
+  - name: F_Hc
+    causality: input
+    start: [0, 0, 0, 0, 0, 0]
+    unit: "1"
+    description: wrench on the hand from the coupling (force N, moment N m about H_c; world frame)
+  - name: K_Hc
+    causality: input
+    start: [0, 0, 0, 0, 0, 0]
+    min: 0
+    unit: "1"
+    description: >-
+      coupling stiffness at H_c per world axis (N/m, N m/rad; from coupling.port_stiffness): the
+      change of the coupling wrench within a communication step is integrated implicitly
+  - name: D_Hc
+    causality: input
+    start: [0, 0, 0, 0, 0, 0]
+    min: 0
+    unit: "1"
+    description: coupling damping at H_c per world axis (N s/m, N m s/rad; from coupling.port_damping)
+  - name: F_hand
+    causality: input
+    start: [0, 0, 0, 0, 0, 0]
+    unit: "1"
+    description: further wrench on the hand, e.g. tool or process (force N, moment N m about H_c; world frame)
+  - name: q_Ld
+    causality: input
+    start: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+    unit: rad
+    description: desired latent coordinates (first s used; latent mode)
+  - name: qd_Ld
+    causality: input
+    start: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+    unit: rad/s
+    description: desired latent velocities (first s used; latent mode)
+  - name: q_Hd
+    causality: input
+    start: [-0.596228, 0.140103, 0.514755, 0.929338, -0.0686358, -0.190271, 0.93, 0.4, -0.84, 1.47, 0.83, -0.3]
+    unit: rad
+    description: desired joint angles (joint mode)
+  - name: qd_Hd
+    causality: input
+    start: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+    unit: rad/s
+    description: desired joint velocities (joint mode)
+  - name: u_in
+    causality: input
+    shape: 42
+    start: 0
+    unit: "1"
+    description: muscle activations in activation mode (clipped to [0, 1])
+  # ---- outputs ----
+  - name: q_H
+    causality: output
+    shape: 12
+    unit: rad
+    description: joint angles
+  - name: qd_H
+    causality: output
+    shape: 12
+    unit: rad/s
+    description: joint velocities
+  - name: hand_pose
+    causality: output
+    shape: 7
+    unit: "1"
+    description: pose of the hand point H_c (position m, quaternion w x y z; world frame)
+  - name: hand_twist
+    causality: output
+    shape: 6
+    unit: "1"
+    description: twist of H_c (linear velocity m/s, angular velocity rad/s; world frame)
+  - name: u
+    causality: output
+    shape: 42
+    feedthrough: true
+    unit: "1"
+    description: muscle activations in [0, 1]
+  - name: l_M
+    causality: output
+    shape: 42
+    unit: m
+    description: musculotendon lengths
+  - name: ld_M
+    causality: output
+    shape: 42
+    unit: m/s
+    description: musculotendon lengthening velocities
+  - name: F_M
+    causality: output
+    shape: 42
+    feedthrough: true
+    unit: N
+    description: muscle forces along the musculotendon paths (eq. 4)
+  - name: Psi
+    causality: output
+    shape: 42
+    unit: N
+    description: force-activation slope dF_M/du (eq. 10)
+  - name: tau_M
+    causality: output
+    shape: 12
+    feedthrough: true
+    unit: N.m
+    description: joint torques of the muscles J_M^T F_M
+  - name: J_M
+    causality: output
+    shape: [42, 12]
+    unit: m
+    description: muscle Jacobian -dl_M/dq_H (eq. 4), row-major (muscle, joint)
+  - name: F_scapula
+    causality: output
+    shape: [3, 3]
+    unit: N
+    description: >-
+      forces on the scapula (world frame): row 1 thorax contact at TS, row 2 at AI, row 3 conoid
+      ligament at its scapula point (the clavicle point receives the opposite force)
+  - name: scapula_depth
+    causality: output
+    shape: 2
+    unit: m
+    description: penetration of TS and AI into the thorax ellipsoid (negative outside)
+  - name: energy
+    causality: output
+    unit: J
+    description: >-
+      mechanical energy of the body: kinetic + gravity + passive muscle fibres + scapulothoracic
+      contact + conoid ligament
+  - name: limit_work
+    causality: output
+    unit: J
+    description: >-
+      work done on the body by the soft joint limits since the start (negative: energy they
+      dissipated); energy - limit_work is conserved when damping is off
+  - name: xi
+    causality: output
+    shape: 42
+    unit: s
+    description: muscle effort, the time integral of u since the start (eq. 16)
+  - name: F_Md
+    causality: output
+    shape: 42
+    feedthrough: true
+    unit: N
+    description: desired muscle forces (eq. 8 or 11; zero in activation and passive mode)
+  - name: q_L
+    causality: output
+    shape: 12
+    unit: rad
+    description: latent coordinates W^T (q_H - q_bar) (first s used)

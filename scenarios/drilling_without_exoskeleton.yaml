@@ -1,0 +1,21 @@
+# Study 3: latent-space control without the exoskeleton. The drill (the exoskeleton's payload:
+# 4.2 kg) is held in the hand, and the process wrench acts on it.
+extends: drilling.yaml
+description: latent-space control, no exoskeleton (drill held in the hand), process wrench on
+fmus: {exoskeleton: null, coupling: null}
+parameters:
+  exoskeleton: null
+  coupling: null
+  # The drill's centre of mass 3 cm ahead of and 8 cm above the grip, in the hand_grip frame
+  # (x along the hand, z along the handle towards the thumb): an estimate for a pistol-grip drill.
+  human: {payload_mass: 4.2, payload_inertia: [0.0168, 0.0168, 0.0168], payload_offset: [0.03, 0, 0.08]}
+  # process.fmu gives the moment about the bit tip E_e; the hand takes it about H_c:
+  # m_Hc = m + r x f with r = (0.2, 0, 0.08) m from the grip to the bit tip and f = (0, 0, -10) N,
+  # so (0, 0, -2) N m becomes (0, 2, -2) N m (the hand keeps its orientation, the task frame is
+  # parallel to the world frame).
+  process: {moment: [0, 2, -2]}
+connections:
+  - process.F_Ee -> human.F_hand
+record:
+  variables: [human.q_H, human.qd_H, human.q_L, human.u, human.xi, human.hand_pose, process.F_Ee]
+output: drilling_without_exoskeleton.csv

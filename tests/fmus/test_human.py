@@ -1,0 +1,636 @@
+"""human.fmu, the plant: the muscle law, the scapulothoracic contact and the musculoskeletal
+dynamics of eq. (3)-(4), checked against independent computations.
+
+The muscle and contact laws are pure C files; they are compiled on their own and called through
+ctypes, so their mathematical properties are tested directly. The FMU is then tested for what the
+whole plant must do: J_M = -dl_M/dq, energy conservation, equilibrium under a static optimization,
+the payload's weight, and bounded scapular penetration.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import subprocess
+
+import mujoco
+import numpy as np
+import pytest
+from scipy.optimize import lsq_linear, minimize
+
+from master import build
+
+HUMAN = build.SOURCES / "human"
+MODEL_FILE = HUMAN / "resources" / "human.xml"
+MODES = {"activation": 1, "passive": 2, "latent": 3, "joint": 4}
+
+
+# ---- the C laws through ctypes ------------------------------------------------------------------
+
+class MuscleParameters(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_double) for n in ("f_max", "l_opt", "l_slack", "pennation", "v_max")]
+
+
+class MuscleState(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_double) for n in ("force", "psi", "fibre_length", "fibre_speed",
+                                               "stiffness", "damping")]
+
+
+class ThoraxContact(ctypes.Structure):
+    _fields_ = [("centre", ctypes.c_double * 3), ("rotation", ctypes.c_double * 9),
+                ("radii", ctypes.c_double * 3), ("stiffness", ctypes.c_double),
+                ("smoothing", ctypes.c_double), ("damping", ctypes.c_double)]
+
+
+class PointContact(ctypes.Structure):
+    _fields_ = [("force", ctypes.c_double * 3), ("depth", ctypes.c_double),
+                ("energy", ctypes.c_double), ("stiffness", ctypes.c_double * 9),
+                ("damping", ctypes.c_double * 9)]
+
+
+class Ligament(ctypes.Structure):
+    _fields_ = [("stiffness", ctypes.c_double), ("rest_length", ctypes.c_double)]
+
+
+class LigamentForce(ctypes.Structure):
+    _fields_ = [("force", ctypes.c_double * 3), ("tension", ctypes.c_double),
+                ("energy", ctypes.c_double), ("stiffness", ctypes.c_double * 9)]
+
+
+@pytest.fixture(scope="module")
+def laws(tmp_path_factory) -> ctypes.CDLL:
+    """muscle.c and scapula.c compiled into a library of their own."""
+    library = tmp_path_factory.mktemp("laws") / "liblaws.so"
+    sources = [HUMAN / "muscle.c", HUMAN / "scapula.c", build.SHARED / "rotation.c"]
+    subprocess.run(["cc", "-std=c11", "-O2", "-shared", "-fPIC", "-I", str(build.SHARED),
+                    *map(str, sources), "-o", str(library), "-lm"], check=True)
+    lib = ctypes.CDLL(str(library))
+    double = ctypes.c_double
+    for name in ("muscle_active_force_length", "muscle_force_velocity",
+                 "muscle_passive_force_length"):
+        getattr(lib, name).restype = double
+        getattr(lib, name).argtypes = [double]
+    lib.muscle_evaluate.argtypes = [ctypes.POINTER(MuscleParameters), double, double, double,
+                                    ctypes.POINTER(MuscleState)]
+    lib.muscle_passive_energy.restype = double
+    lib.muscle_passive_energy.argtypes = [ctypes.POINTER(MuscleParameters), double]
+    lib.thorax_contact.argtypes = [ctypes.POINTER(ThoraxContact), ctypes.c_double * 3,
+                                   ctypes.c_double * 3, ctypes.POINTER(PointContact)]
+    lib.ligament_evaluate.argtypes = [ctypes.POINTER(Ligament), ctypes.c_double * 3,
+                                      ctypes.c_double * 3, ctypes.POINTER(LigamentForce)]
+    return lib
+
+
+def vec3(x) -> ctypes.Array:
+    return (ctypes.c_double * 3)(*map(float, x))
+
+
+# A deltoid-like element (DAS3 delt_scap numbers are of this size).
+DELTOID = MuscleParameters(f_max=500.0, l_opt=0.11, l_slack=0.06, pennation=0.3, v_max=10.0)
+
+
+def muscle(lib, p: MuscleParameters, u: float, length: float, velocity: float = 0.0):
+    out = MuscleState()
+    lib.muscle_evaluate(ctypes.byref(p), u, length, velocity, ctypes.byref(out))
+    return out
+
+
+def optimal_length(p: MuscleParameters) -> float:
+    """Musculotendon length at which the fibres have their optimal length (rigid tendon)."""
+    return p.l_slack + p.l_opt * np.cos(p.pennation)
+
+
+@pytest.mark.parametrize("pennation", [0.0, 0.2, 0.5])
+def test_isometric_force_at_optimal_length_is_fmax_cos_pennation(laws, pennation):
+    p = MuscleParameters(f_max=800.0, l_opt=0.09, l_slack=0.12, pennation=pennation, v_max=10.0)
+    state = muscle(laws, p, 1.0, optimal_length(p))
+    assert state.fibre_length == pytest.approx(1.0, abs=1e-12)
+    assert state.force == pytest.approx(800.0 * np.cos(pennation), rel=1e-12)
+    assert state.psi == pytest.approx(state.force, rel=1e-12)  # no passive force at l_opt
+
+
+def test_force_falls_for_shortening_and_rises_for_lengthening(laws):
+    length, speed_unit = optimal_length(DELTOID), DELTOID.v_max * DELTOID.l_opt
+    speeds = np.linspace(-1.2, 1.2, 49) * speed_unit / np.cos(DELTOID.pennation)
+    forces = np.array([muscle(laws, DELTOID, 1.0, length, v).force for v in speeds])
+    assert np.all(np.diff(forces) >= 0) and np.all(np.diff(forces[forces > 0]) > 0)
+    isometric = muscle(laws, DELTOID, 1.0, length).force
+    assert forces[speeds < 0].max() < isometric < forces[speeds > 0].min()
+    # At the maximum shortening velocity nothing is left, and the eccentric force levels off
+    # at about 1.8 times isometric (De Groote et al. 2016).
+    assert muscle(laws, DELTOID, 1.0, length, -speed_unit / np.cos(DELTOID.pennation)).force \
+        < 0.02 * isometric
+    assert 1.6 < muscle(laws, DELTOID, 1.0, length, speed_unit).force / isometric < 2.0
+
+
+def test_passive_force_only_beyond_optimal_length_and_growing(laws):
+    lengths = optimal_length(DELTOID) + np.linspace(-0.04, 0.06, 101)
+    passive = np.array([muscle(laws, DELTOID, 0.0, x).force for x in lengths])
+    fibre = np.array([muscle(laws, DELTOID, 0.0, x).fibre_length for x in lengths])
+    assert np.all(passive[fibre <= 1.0] == 0)
+    assert np.all(np.diff(passive[fibre > 1.0]) > 0)
+    # f_P reaches 1 at 1.6 optimal lengths (De Groote et al. 2016: e0 = 0.6).
+    assert laws.muscle_passive_force_length(1.6) == pytest.approx(1.0, rel=1e-12)
+
+
+def test_force_is_nonnegative_finite_and_linear_in_activation(laws):
+    rng = np.random.default_rng(7)
+    for _ in range(2000):
+        p = MuscleParameters(f_max=rng.uniform(0, 2000), l_opt=rng.uniform(0.02, 0.3),
+                             l_slack=rng.uniform(0, 0.3), pennation=rng.uniform(0, 1.2),
+                             v_max=rng.uniform(5, 15))
+        u, length, velocity = rng.uniform(-0.5, 1.5), rng.uniform(0, 0.8), rng.normal(0, 2)
+        s = muscle(laws, p, u, length, velocity)
+        assert np.isfinite(s.force) and s.force >= 0 and s.psi >= 0
+        passive = muscle(laws, p, 0.0, length, velocity).force
+        u_clipped = min(max(u, 0.0), 1.0)
+        assert s.force == pytest.approx(passive + u_clipped * s.psi, rel=1e-12, abs=1e-12)
+
+
+def test_passive_force_is_the_derivative_of_the_passive_energy(laws):
+    for length in optimal_length(DELTOID) + np.array([0.005, 0.02, 0.05]):
+        h = 1e-7
+        energy = [laws.muscle_passive_energy(ctypes.byref(DELTOID), length + sign * h)
+                  for sign in (-1, 1)]
+        assert (energy[1] - energy[0]) / (2 * h) == pytest.approx(
+            muscle(laws, DELTOID, 0.0, length).force, rel=1e-6)
+
+
+def test_muscle_stiffness_and_damping_are_the_derivatives_of_the_force(laws):
+    """The implicit integration uses dF/dl and dF/dl_dot: finite differences of the force."""
+    rng = np.random.default_rng(8)
+    for _ in range(200):
+        p = MuscleParameters(f_max=rng.uniform(100, 2000), l_opt=rng.uniform(0.03, 0.2),
+                             l_slack=rng.uniform(0.01, 0.2), pennation=rng.uniform(0, 0.5),
+                             v_max=10.0)
+        u = rng.uniform(0, 1)
+        length = optimal_length(p) * rng.uniform(0.7, 1.3)
+        velocity = rng.uniform(-0.5, 0.5) * p.v_max * p.l_opt
+        s, h = muscle(laws, p, u, length, velocity), 1e-7
+        if s.force == 0:
+            continue
+        dl = (muscle(laws, p, u, length + h, velocity).force -
+              muscle(laws, p, u, length - h, velocity).force) / (2 * h)
+        dv = (muscle(laws, p, u, length, velocity + h).force -
+              muscle(laws, p, u, length, velocity - h).force) / (2 * h)
+        assert s.stiffness == pytest.approx(dl, rel=1e-5, abs=1e-3)
+        assert s.damping == pytest.approx(dv, rel=1e-5, abs=1e-3)
+        assert s.damping >= 0
+
+
+def rotated_thorax(damping: float = 0.0) -> ThoraxContact:
+    """The DAS3 thorax ellipsoid, turned and moved so no axis is special."""
+    c, s = np.cos(0.4), np.sin(0.4)
+    rotation = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ np.array(
+        [[1, 0, 0], [0, np.cos(0.3), -np.sin(0.3)], [0, np.sin(0.3), np.cos(0.3)]])
+    return ThoraxContact(centre=vec3([0.01, -0.06, -0.15]),
+                         rotation=(ctypes.c_double * 9)(*rotation.ravel()),
+                         radii=vec3([0.147, 0.0944, 0.2079]), stiffness=20000.0,
+                         smoothing=0.0007, damping=damping)
+
+
+def contact(lib, thorax: ThoraxContact, p, v=(0, 0, 0)) -> PointContact:
+    out = PointContact()
+    lib.thorax_contact(ctypes.byref(thorax), vec3(p), vec3(v), ctypes.byref(out))
+    return out
+
+
+def surface_point(thorax: ThoraxContact, direction) -> tuple[np.ndarray, np.ndarray]:
+    """The surface point in a direction (ellipsoid frame) and the outward normal, world frame."""
+    R = np.array(thorax.rotation).reshape(3, 3)
+    radii = np.array(thorax.radii)
+    d = np.asarray(direction, float) / np.linalg.norm(direction)
+    local = d / np.linalg.norm(d / radii)
+    normal = local / radii**2
+    return np.array(thorax.centre) + R @ local, R @ (normal / np.linalg.norm(normal))
+
+
+def test_contact_force_is_the_negative_gradient_of_its_energy(laws):
+    thorax, rng = rotated_thorax(), np.random.default_rng(3)
+    for _ in range(20):
+        surface, normal = surface_point(thorax, rng.normal(size=3))
+        p = surface + normal * rng.uniform(-0.01, 0.003)
+        gradient = np.zeros(3)
+        for a in range(3):
+            e = np.zeros(3)
+            e[a] = 1e-7
+            gradient[a] = (contact(laws, thorax, p + e).energy -
+                           contact(laws, thorax, p - e).energy) / 2e-7
+        np.testing.assert_allclose(np.array(contact(laws, thorax, p).force), -gradient,
+                                   rtol=1e-5, atol=1e-6)
+
+
+def test_contact_and_ligament_stiffness_match_finite_differences(laws):
+    """Near the surface the normal stiffness is nearly the whole derivative of the elastic force
+    (the curvature of the distance function is left out); the damping matrix and the ligament's
+    stiffness are exact."""
+    elastic, damped, rng = rotated_thorax(), rotated_thorax(damping=2.0), np.random.default_rng(6)
+    for _ in range(20):
+        surface, normal = surface_point(elastic, rng.normal(size=3))
+        p, v = surface - rng.uniform(0.0005, 0.004) * normal, rng.normal(0, 0.1, 3)
+        K = np.array(contact(laws, elastic, p).stiffness).reshape(3, 3)
+        D = np.array(contact(laws, damped, p, v).damping).reshape(3, 3)
+        for a in range(3):
+            e = np.zeros(3)
+            e[a] = 1e-7
+            dF = (np.array(contact(laws, elastic, p + e).force) -
+                  np.array(contact(laws, elastic, p - e).force)) / 2e-7
+            np.testing.assert_allclose(K[:, a], dF, atol=0.05 * 20000)
+            dF = (np.array(contact(laws, damped, p, v + e).force) -
+                  np.array(contact(laws, damped, p, v - e).force)) / 2e-7
+            np.testing.assert_allclose(D[:, a], dF, rtol=1e-4, atol=1e-3)
+    ligament, out = Ligament(stiffness=80000.0, rest_length=0.0174), LigamentForce()
+    a, b = np.array([0.1, 0.2, 0.3]), np.array([0.1, 0.2, 0.3]) + [0.012, -0.008, 0.015]
+    laws.ligament_evaluate(ctypes.byref(ligament), vec3(a), vec3(b), ctypes.byref(out))
+    K = np.array(out.stiffness).reshape(3, 3)
+    for i in range(3):
+        e = np.zeros(3)
+        e[i] = 1e-7
+        plus, minus = LigamentForce(), LigamentForce()
+        laws.ligament_evaluate(ctypes.byref(ligament), vec3(a), vec3(b + e), ctypes.byref(plus))
+        laws.ligament_evaluate(ctypes.byref(ligament), vec3(a), vec3(b - e), ctypes.byref(minus))
+        np.testing.assert_allclose(K[:, i], (np.array(plus.force) - np.array(minus.force)) / 2e-7,
+                                   rtol=1e-5, atol=1e-3)
+
+
+def test_contact_pushes_out_along_the_normal_with_the_stated_stiffness(laws):
+    thorax, rng = rotated_thorax(), np.random.default_rng(4)
+    for _ in range(20):
+        surface, normal = surface_point(thorax, rng.normal(size=3))
+        depth = 0.004  # well beyond the 0.7 mm smoothing
+        c = contact(laws, thorax, surface - depth * normal)
+        assert c.depth == pytest.approx(depth, rel=0.05)
+        force = np.array(c.force)
+        # k d to first order in d: the ellipsoid's curvature adds up to 10 % at 4 mm depth.
+        assert np.linalg.norm(force) == pytest.approx(20000 * depth, rel=0.12)
+        assert force @ normal / np.linalg.norm(force) > 0.99
+        # Outside the force dies off: 1 cm out it is below 1 % of the 4 mm-deep value.
+        assert np.linalg.norm(contact(laws, thorax, surface + 0.01 * normal).force) < 0.8
+
+
+def test_contact_damping_only_dissipates(laws):
+    thorax, rng = rotated_thorax(damping=3.0), np.random.default_rng(5)
+    elastic = rotated_thorax()
+    for _ in range(50):
+        surface, normal = surface_point(thorax, rng.normal(size=3))
+        p, v = surface - rng.uniform(0, 0.005) * normal, rng.normal(0, 0.3, 3)
+        damping = np.array(contact(laws, thorax, p, v).force) - np.array(
+            contact(laws, elastic, p, v).force)
+        assert damping @ v <= 1e-12
+
+
+def test_conoid_ligament_pulls_only_when_stretched(laws):
+    ligament, out = Ligament(stiffness=80000.0, rest_length=0.0174), LigamentForce()
+    a = np.array([0.1, 0.2, 0.3])
+    for length in (0.010, 0.0174, 0.020, 0.030):
+        direction = np.array([0.6, 0.0, 0.8])
+        laws.ligament_evaluate(ctypes.byref(ligament), vec3(a), vec3(a + length * direction),
+                               ctypes.byref(out))
+        stretch = max(length - 0.0174, 0.0)
+        assert out.tension == pytest.approx(80000 * stretch, abs=1e-9)
+        np.testing.assert_allclose(np.array(out.force), -80000 * stretch * direction, atol=1e-9)
+        assert out.energy == pytest.approx(0.5 * 80000 * stretch**2, abs=1e-12)
+
+
+# ---- the FMU ------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def model() -> mujoco.MjModel:
+    """The model file the FMU simulates, for independent kinematics and gravity."""
+    return mujoco.MjModel.from_xml_path(str(MODEL_FILE))
+
+
+@pytest.fixture
+def human(open_fmu):
+    """Factory: an initialized human FMU with the given parameters and inputs (by base name)."""
+    def factory(**values):
+        fmu = open_fmu("human")
+        values.setdefault("mode", MODES["activation"])
+        for name, value in values.items():
+            fmu[name] = value
+        return fmu.initialize()
+    return factory
+
+
+def hanging_arm(model: mujoco.MjModel) -> np.ndarray:
+    """The shoulder girdle of the home posture with the arm hanging and the elbow bent a little."""
+    q = model.key_qpos[0].copy()
+    q[6:] = [0.0, 0.1, 0.0, 0.3, 1.2, 0.0]
+    return q
+
+
+def test_defaults_are_the_model_files_home_posture(model):
+    from master import declaration
+    decl = declaration.load(HUMAN / "model.yaml")
+    for name in ("q_H0", "q_bar", "q_Hd"):
+        np.testing.assert_allclose(decl.variable(name).start, model.key_qpos[0], atol=1e-9,
+                                   err_msg=name)
+
+
+def test_hand_pose_in_initialization_mode_is_that_of_q_H0(open_fmu, model):
+    """An importer reads hand_pose before the start to place the exoskeleton's handle there."""
+    q = hanging_arm(model)
+    fmu = open_fmu("human")
+    fmu["q_H0"] = q
+    fmu.slave.setupExperiment(startTime=0)
+    fmu.slave.enterInitializationMode()
+    data = mujoco.MjData(model)
+    data.qpos[:] = q
+    mujoco.mj_kinematics(model, data)
+    site = data.site("hand_grip")
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, site.xmat)
+    pose = fmu["hand_pose"]
+    np.testing.assert_allclose(pose[:3], site.xpos, atol=1e-12)
+    np.testing.assert_allclose(pose[3:], quat * np.sign(quat[0] * pose[3]), atol=1e-12)
+
+
+def test_hand_twist_is_the_rate_of_the_hand_pose(human, model):
+    """The semi-implicit integrator moves the pose with the velocity at the end of the step."""
+    fmu, h = human(mode=MODES["passive"], q_H0=hanging_arm(model), internal_step=1e-5), 1e-5
+    fmu.step(0.05)
+    before = fmu["hand_pose"]
+    fmu.step(h)
+    after, twist = fmu["hand_pose"], fmu["hand_twist"]
+    assert np.linalg.norm(twist[:3]) > 0.1
+    # O(h) differences remain: the collapsing shoulder girdle turns at up to 20 rad/s.
+    np.testing.assert_allclose((after[:3] - before[:3]) / h, twist[:3], rtol=1e-3, atol=2e-4)
+    # Angular velocity from the quaternion rate: omega = 2 dq/dt q^-1 (world frame).
+    w, x, y, z = (before[3:] + after[3:]) / 2
+    dq = (after[3:] - before[3:]) / h
+    omega = 2 * np.array([[-x, w, -z, y], [-y, z, w, -x], [-z, -y, x, w]]) @ dq
+    np.testing.assert_allclose(omega, twist[3:], rtol=1e-3, atol=2e-4)
+
+
+def test_muscle_jacobian_is_minus_the_derivative_of_the_muscle_lengths(open_fmu, model):
+    rng, h = np.random.default_rng(11), 1e-6
+    fmu = open_fmu("human")
+    fmu.slave.setupExperiment(startTime=0)
+    fmu.slave.enterInitializationMode()
+    lo, hi = model.jnt_range.T
+    for q in [model.key_qpos[0], hanging_arm(model), lo + rng.uniform(0.2, 0.8, 12) * (hi - lo)]:
+        fmu["q_H0"] = q
+        J = fmu["J_M"].reshape(42, 12)
+        numeric = np.zeros((42, 12))
+        for j in range(12):
+            e = np.zeros(12)
+            e[j] = h
+            fmu["q_H0"] = q + e
+            plus = fmu["l_M"]
+            fmu["q_H0"] = q - e
+            numeric[:, j] = -(plus - fmu["l_M"]) / (2 * h)
+        np.testing.assert_allclose(J, numeric, atol=1e-6)  # moment arms are 1e-2 m
+
+
+def test_forces_and_torques_follow_the_muscle_law(human, model, laws):
+    rng = np.random.default_rng(12)
+    u_in, strength = rng.uniform(-0.2, 1.2, 42), rng.uniform(0.5, 1.5, 42)
+    fmu = human(q_H0=hanging_arm(model), u_in=u_in, strength=strength)
+    fmu.step(0.02)  # moving: the force-velocity relation takes part
+    u, F, psi = fmu["u"], fmu["F_M"], fmu["Psi"]
+    np.testing.assert_array_equal(u, np.clip(u_in, 0, 1))
+    lengths, speeds = fmu["l_M"], fmu["ld_M"]
+    assert np.abs(speeds).max() > 0.01
+    for i, user in enumerate(model.tendon_user):
+        p = MuscleParameters(f_max=user[0] * strength[i], l_opt=user[1], l_slack=user[2],
+                             pennation=user[3], v_max=user[4])
+        expected = muscle(laws, p, u[i], lengths[i], speeds[i])
+        assert F[i] == pytest.approx(expected.force, rel=1e-12, abs=1e-9)
+        assert psi[i] == pytest.approx(expected.psi, rel=1e-12, abs=1e-9)
+    np.testing.assert_allclose(fmu["tau_M"], fmu["J_M"].reshape(42, 12).T @ F, rtol=1e-12,
+                               atol=1e-9)
+
+
+def energy_balance(fmu, duration: float, h: float = 0.001, work_rate=None,
+                   work: list | None = None) -> np.ndarray:
+    """energy - limit_work - (work of the hand wrenches, appended to ``work``) at each
+    communication point, relative to the start."""
+    balance, done, power = [], 0.0, None
+    for _ in range(int(round(duration / h)) + 1):
+        if work_rate is not None:
+            p = work_rate(fmu)
+            done += 0.0 if power is None else 0.5 * h * (power + p)
+            power = p
+            if work is not None:
+                work.append(done)
+        balance.append(fmu["energy"] - fmu["limit_work"] - done)
+        fmu.step(h)
+    return np.array(balance) - balance[0]
+
+
+CONSERVATIVE = {"mode": MODES["passive"], "damping_scale": 0.0, "contact_damping": 0.0}
+
+
+def test_passive_arm_conserves_energy(human, model):
+    """u = 0, no damping: gravity, passive fibres, scapulothoracic contact and conoid ligament are
+    conservative, so the mechanical energy changes only by the work of the soft joint limits (the
+    collapsing shoulder girdle lands on them). What is left is the integrator's error (the
+    linearly implicit step dissipates a little: 0.8 J of 4 J at 0.5 ms), which shrinks in
+    proportion to the step; a force that is not the gradient of its energy would leave a
+    residual that does not."""
+    deviations = []
+    for step in (0.0005, 0.00025, 0.000125):
+        fmu = human(q_H0=hanging_arm(model), internal_step=step, **CONSERVATIVE)
+        deviations.append(np.abs(energy_balance(fmu, 1.0)).max())
+        assert fmu["limit_work"] < -2.0  # the test exercises the limits: about 4 J
+    assert deviations[0] < 1.2  # J
+    assert deviations[1] < 0.7 * deviations[0] and deviations[2] < 0.7 * deviations[1]
+    assert deviations[2] < 0.35
+
+
+def test_work_of_the_hand_wrenches_is_the_energy_they_add(human, model):
+    """F_Hc and F_hand act at H_c: their power is f.v + m.omega with the twist of H_c. The
+    balance error shrinks with the step, as for the passive arm."""
+    F_Hc, F_hand = np.array([3.0, -2.0, 6.0, 0.2, -0.1, 0.3]), np.array([-1.0, 4.0, 1.0, 0, 0.2, 0])
+    rate = lambda f: (F_Hc + F_hand) @ f["hand_twist"]
+    deviations = []
+    for step in (0.00025, 0.0000625):
+        fmu = human(q_H0=hanging_arm(model), F_Hc=F_Hc, F_hand=F_hand, internal_step=step,
+                    **CONSERVATIVE)
+        work = []
+        deviations.append(np.abs(energy_balance(fmu, 0.5, work_rate=rate, work=work)).max())
+        assert work[-1] > 2.0  # J
+    assert deviations[1] < 0.5 * deviations[0] and deviations[1] < 0.3
+
+
+GRAVITY = np.array([0.0, 0.0, -9.80665])
+
+
+def plant_at(open_fmu, q, **params) -> dict[str, np.ndarray]:
+    """J_M, the passive muscle forces, Psi and the scapula forces of the FMU at rest in q."""
+    fmu = open_fmu("human")
+    fmu["mode"], fmu["q_H0"] = MODES["activation"], q
+    for name, value in params.items():
+        fmu[name] = value
+    fmu.initialize()
+    return {"J_M": fmu["J_M"].reshape(42, 12), "F_passive": fmu["F_M"], "Psi": fmu["Psi"],
+            "F_scapula": fmu["F_scapula"].reshape(3, 3)}
+
+
+def site_jacobian(model, data, site: str) -> np.ndarray:
+    jacp = np.zeros((3, 12))
+    mujoco.mj_jacSite(model, data, jacp, None, model.site(site).id)
+    return jacp
+
+
+def static_optimum(open_fmu, model, q, payload: dict | None = None,
+                   thorax_reactions: bool = False) -> np.ndarray:
+    """min sum u^2 subject to J_M^T F_M(u) + h_H + g-forces = 0 at rest in q (scipy SLSQP).
+
+    Gravity, the payload's weight and the scapula's point forces are computed here from the model
+    file (MuJoCo's Python bindings); only J_M, F_M and Psi come from the FMU. With
+    thorax_reactions the normal forces of the thorax on TS and AI are further unknowns (>= 0): the
+    scapula still has to sink into the thorax to produce them."""
+    plant = plant_at(open_fmu, q)
+    data = mujoco.MjData(model)
+    data.qpos[:] = q
+    mujoco.mj_forward(model, data)
+    jac = {s: site_jacobian(model, data, s) for s in ("TS", "AI", "conoid_scapula",
+                                                    "conoid_clavicle", "hand_grip")}
+    F_s = plant["F_scapula"]
+    tau_scapula = jac["TS"].T @ F_s[0] + jac["AI"].T @ F_s[1] + \
+        (jac["conoid_scapula"] - jac["conoid_clavicle"]).T @ F_s[2]
+    b = data.qfrc_bias - plant["J_M"].T @ plant["F_passive"] - tau_scapula
+    if payload:
+        site = data.site("hand_grip")
+        point = site.xpos + site.xmat.reshape(3, 3) @ np.asarray(payload["payload_offset"])
+        jacp = np.zeros((3, 12))
+        mujoco.mj_jac(model, data, jacp, None, point, model.site("hand_grip").bodyid[0])
+        b -= jacp.T @ (payload["payload_mass"] * GRAVITY)
+    A = plant["J_M"].T * plant["Psi"]
+    if thorax_reactions:
+        thorax = data.site("thorax_ellipsoid")
+        R, radii = thorax.xmat.reshape(3, 3), model.site("thorax_ellipsoid").size
+        for s in ("TS", "AI"):
+            x = R.T @ (data.site(s).xpos - thorax.xpos)
+            normal = R @ (x / radii**2)
+            A = np.column_stack([A, jac[s].T @ normal / np.linalg.norm(normal)])
+    n = A.shape[1]
+    upper = np.r_[np.ones(42), np.full(n - 42, np.inf)]
+    start = lsq_linear(A, b, bounds=(0, upper)).x  # a feasible start for SLSQP
+    result = minimize(lambda x: x[:42] @ x[:42], start,
+                      jac=lambda x: np.r_[2 * x[:42], np.zeros(n - 42)],
+                      constraints=[{"type": "eq", "fun": lambda x: A @ x - b, "jac": lambda x: A}],
+                      bounds=[(0, 1)] * 42 + [(0, None)] * (n - 42), method="SLSQP",
+                      options={"maxiter": 1000, "ftol": 1e-14})
+    # N m; gravity torques are 1-20 N m
+    assert np.abs(A @ result.x - b).max() < 0.05, "the posture cannot be held statically"
+    return result.x[:42]
+
+
+def hold(human, q, u, duration: float, **params) -> np.ndarray:
+    """Joint angles at the end of each 50 ms of holding constant activations u from rest in q."""
+    fmu = human(q_H0=q, u_in=u, **params)
+    path = []
+    for _ in range(int(round(duration / 0.05))):
+        fmu.step(0.05)
+        path.append(fmu["q_H"])
+    return np.array(path)
+
+
+DRILL = {"payload_mass": 1.5, "payload_inertia": [0.004, 0.006, 0.003],
+         "payload_offset": [0.0, 0.06, 0.08]}
+
+
+def equilibrium(open_fmu, human, model, q, payload: dict | None = None):
+    """Activations that hold q and the posture they hold: the scapula first settles onto the
+    thorax under activations found with free thorax reactions, then the optimum is found again
+    where the contact forces are the ones the FMU produces."""
+    params = payload or {}
+    u = static_optimum(open_fmu, model, q, payload, thorax_reactions=True)
+    for _ in range(3):
+        q = hold(human, q, u, 0.1, **params)[-1]
+        u = static_optimum(open_fmu, model, q, payload)
+    return q, u
+
+
+@pytest.mark.parametrize("payload", [None, DRILL], ids=["empty hand", "drill in the hand"])
+def test_static_optimization_activations_hold_the_arm(open_fmu, human, model, payload):
+    """Gravity, the payload's weight and the passive forces are balanced by J_M^T F_M.
+
+    Measured (hanging arm, 1 s): with the drill every joint stays within 0.8 deg; with the empty
+    hand the shoulder and elbow stay within 1 deg, while forearm rotation and wrist, which the
+    least-effort optimum leaves almost without active stiffness against the hand's weight, drift
+    by 29 and 16 deg (an open-loop equilibrium that is not stable). Activations balanced without
+    the drill's weight let the loaded arm move by 30-110 deg."""
+    q, u = equilibrium(open_fmu, human, model, hanging_arm(model), payload)
+    drift = np.degrees(np.abs(hold(human, q, u, 1.0, **(payload or {})) - q).max(axis=0))
+    if payload:
+        assert drift.max() < 1.5, drift
+        # The same activations without the payload's weight in the balance let the arm fall.
+        u_empty = static_optimum(open_fmu, model, q)
+        drift_empty = np.degrees(np.abs(hold(human, q, u_empty, 1.0, **payload) - q).max(axis=0))
+        assert drift_empty[:10].max() > 10 * drift[:10].max()
+    else:
+        assert drift[:10].max() < 2.0, drift
+        assert drift[10:].max() < 45.0, drift
+
+
+def test_payload_moves_like_a_body_fixed_in_the_hand(human, model):
+    """From rest, the FMU's accelerations with the payload equal those of the model file with the
+    payload added as a rigid child body of the hand (mass, centre and inertia), computed by MuJoCo
+    on its own with the same scapula forces. Muscles are off (strength 0) so only the skeleton,
+    gravity and h_H act."""
+    q, h = hanging_arm(model), 1e-6
+    fmu = human(q_H0=q, strength=np.zeros(42), damping_scale=0.0, internal_step=h, **DRILL)
+    F_s = fmu["F_scapula"].reshape(3, 3)
+    fmu.step(h)
+    acceleration = fmu["qd_H"] / h
+
+    spec = mujoco.MjSpec.from_file(str(MODEL_FILE))
+    grip = spec.site("hand_grip")
+    rotation = np.zeros(9)
+    mujoco.mju_quat2Mat(rotation, np.asarray(grip.quat, float))
+    body = spec.body("hand").add_body(
+        pos=np.asarray(grip.pos) + rotation.reshape(3, 3) @ DRILL["payload_offset"],
+        quat=grip.quat)
+    body.mass, body.inertia, body.explicitinertial = DRILL["payload_mass"], \
+        DRILL["payload_inertia"], True
+    body.ipos, body.iquat = [0, 0, 0], [1, 0, 0, 0]  # centre of mass and axes at the body frame
+    reference = spec.compile()
+    data = mujoco.MjData(reference)
+    data.qpos[:] = q
+    mujoco.mj_forward(reference, data)  # mj_applyFT needs the com-based quantities
+    for site, force in (("TS", F_s[0]), ("AI", F_s[1]), ("conoid_scapula", F_s[2]),
+                        ("conoid_clavicle", -F_s[2])):
+        s = data.site(site)
+        mujoco.mj_applyFT(reference, data, force, np.zeros(3), s.xpos,
+                          reference.site(site).bodyid[0], data.qfrc_applied)
+    mujoco.mj_forward(reference, data)
+    # The linearly implicit step shifts the first step's accelerations by a few 1e-4.
+    np.testing.assert_allclose(acceleration, data.qacc, rtol=1e-3, atol=1e-2)
+    without = human(q_H0=q, strength=np.zeros(42), damping_scale=0.0, internal_step=h)
+    without.step(h)
+    assert np.abs(without["qd_H"] / h - data.qacc).max() > 1.0  # rad/s^2: the payload matters
+
+
+def test_scapula_stays_on_the_thorax_when_the_arm_drops(human, model):
+    """The unsupported arm (u = 0) falls from the home posture and the shoulder girdle lands on
+    the thorax: TS and AI sink in by less than 5 mm (k = 20 kN/m; measured 4.1 mm)."""
+    fmu = human(mode=MODES["passive"], q_H0=model.key_qpos[0])
+    depths = []
+    for _ in range(500):
+        fmu.step(0.002)
+        depths.append(fmu["scapula_depth"])
+    deepest = np.max(depths, axis=0)
+    assert deepest.max() > 0.0005  # the contact carries the girdle
+    assert deepest.max() < 0.005, deepest
+
+
+def test_conoid_tension_follows_the_model_files_geometry(human, model):
+    """Tension k (L - L_0) along the line between the conoid sites; k and L_0 are DAS3's unless
+    the model file gives <numeric> conoid_stiffness / conoid_rest_length."""
+    def number(name, default):
+        for i in range(model.nnumeric):
+            if model.numeric(i).name == name:
+                return float(model.numeric(i).data[0])
+        return default
+    k, rest = number("conoid_stiffness", 80000.0), number("conoid_rest_length", 0.0174)
+    for q in (model.key_qpos[0], hanging_arm(model)):
+        fmu = human(mode=MODES["passive"], q_H0=q)
+        data = mujoco.MjData(model)
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        x = data.site("conoid_scapula").xpos - data.site("conoid_clavicle").xpos
+        length = np.linalg.norm(x)
+        expected = -k * max(length - rest, 0.0) * x / length
+        np.testing.assert_allclose(fmu["F_scapula"].reshape(3, 3)[2], expected, atol=1e-9)
