@@ -10,10 +10,10 @@ parameters:
   # (x along the hand, z along the handle towards the thumb): an estimate for a pistol-grip drill.
   human: {payload_mass: 4.2, payload_inertia: [0.0168, 0.0168, 0.0168], payload_offset: [0.03, 0, 0.08]}
   # process.fmu gives the moment about the bit tip E_e; the hand takes it about H_c:
-  # m_Hc = m + r x f with r = (0.2, 0, 0.08) m from the grip to the bit tip and f = (0, 0, -10) N,
-  # so (0, 0, -2) N m becomes (0, 2, -2) N m (the hand keeps its orientation, the task frame is
-  # parallel to the world frame).
-  process: {moment: [0, 2, -2]}
+  # m_Hc = m + r x f with r = (0.2, 0, 0.08) m from the grip to the bit tip (world; the hand keeps
+  # its orientation) and f = (-10, 0, 0) N (the task frame's z is the drilling direction, world +x),
+  # so (-2, 0, 0) N m becomes (-2, -0.8, 0) N m: in the task frame (0, -0.8, -2) N m.
+  process: {moment: [0, -0.8, -2]}
 connections:
   - process.F_Ee -> human.F_hand
 record:

@@ -18,9 +18,12 @@ variables:
   - name: task_orientation
     causality: parameter
     variability: tunable
-    start: [1, 0, 0, 0]
+    # The task frame's z axis is the drilling direction, world +x (into the wall in front of the
+    # person): [0 0 -10] N is then the wall's feed reaction on the drill, [0 0 -2] N m the reaction
+    # to the drilling torque about the drill axis.
+    start: [0.7071067811865476, 0, 0.7071067811865476, 0]
     unit: "1"
-    description: orientation R of the task frame in the world frame (quaternion w x y z)
+    description: orientation R of the task frame in the world frame (quaternion w x y z; default z_task = world +x, the drilling direction)
   - name: cycles
     type: Integer
     causality: parameter

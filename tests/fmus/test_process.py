@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-PAPER_WRENCH = np.array([0, 0, -10.0, 0, 0, -2.0])
+PAPER_WRENCH = np.array([0, 0, -10.0, 0, 0, -2.0])  # in the task frame
+# The default task frame has its z axis along the drilling direction, world +x.
+WORLD_WRENCH = np.array([-10.0, 0, 0, -2.0, 0, 0])
 
 
 def run(fmu, times):
@@ -18,7 +20,7 @@ def run(fmu, times):
 
 def expected(t, t_contact=(2.0, 6.0), t_depth=(3.5, 7.5)):
     on = any(t1 <= t < t2 for t1, t2 in zip(t_contact, t_depth))
-    return PAPER_WRENCH * on
+    return WORLD_WRENCH * on
 
 
 def test_default_schedule_at_and_around_every_switch(open_fmu):
@@ -27,7 +29,7 @@ def test_default_schedule_at_and_around_every_switch(open_fmu):
     switches = [2.0, 3.5, 6.0, 7.5]
     times = sorted({0.0, 10.0, *switches, *(s - eps for s in switches), *(s + eps for s in switches)})
     for t, wrench in zip(times, run(fmu, times)):
-        np.testing.assert_allclose(wrench, expected(t), err_msg=f"t = {t}")
+        np.testing.assert_allclose(wrench, expected(t), atol=1e-12, err_msg=f"t = {t}")
 
 
 def test_steps_that_straddle_a_switch_sample_at_their_communication_points(open_fmu):
@@ -35,10 +37,10 @@ def test_steps_that_straddle_a_switch_sample_at_their_communication_points(open_
     fmu = open_fmu("process").initialize()
     times = np.round(np.arange(0, 9.01, 0.3), 12)
     wrenches = run(fmu, times)
-    on = [t for t, w in zip(times, wrenches) if w[2] != 0]
+    on = [t for t, w in zip(times, wrenches) if w[0] != 0]
     assert on[0] == pytest.approx(2.1) and max(t for t in on if t < 5) == pytest.approx(3.3)
     for t, w in zip(times, wrenches):
-        np.testing.assert_allclose(w, expected(t))
+        np.testing.assert_allclose(w, expected(t), atol=1e-12)
 
 
 def test_task_frame_rotation(open_fmu):
@@ -58,9 +60,9 @@ def test_rise_time_ramps_the_wrench(open_fmu):
     fmu["rise_time"] = 0.2
     fmu.initialize()
     fmu.step(2.05)
-    np.testing.assert_allclose(fmu["F_Ee"], 0.25 * PAPER_WRENCH, atol=1e-12)
+    np.testing.assert_allclose(fmu["F_Ee"], 0.25 * WORLD_WRENCH, atol=1e-12)
     fmu.step(0.5)
-    np.testing.assert_allclose(fmu["F_Ee"], PAPER_WRENCH)
+    np.testing.assert_allclose(fmu["F_Ee"], WORLD_WRENCH, atol=1e-12)
 
 
 def test_cycles_out_of_order_are_rejected(open_fmu):
