@@ -130,4 +130,5 @@ def test_boolean_outputs_are_recorded(write_scenario):
             "stop": 0.08, "step": 0.01}
     frame = simulation.run(bind(write_scenario, data)).frame
     np.testing.assert_array_equal(frame["process.drilling"], [0, 0, 1, 1, 0, 1, 1, 0, 0])
-    assert frame["process.F_Ee[3]"].tolist() == [0, 0, -10, -10, 0, -10, -10, 0, 0]
+    np.testing.assert_allclose(frame["process.F_Ee[1]"], [0, 0, -10, -10, 0, -10, -10, 0, 0],
+                               atol=1e-12)  # the feed reaction acts along world -x
