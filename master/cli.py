@@ -30,8 +30,11 @@ def main(argv: list[str] | None = None) -> int:
 
     run_parser = commands.add_parser("run", help="run a scenario and write its results")
     run_parser.add_argument("scenario", type=Path)
-    run_parser.add_argument("--out", type=Path, default=Path("results"),
-                            help="folder of the result files (default: results/)")
+    run_parser.add_argument("--out", type=Path, default=None,
+                            help="folder of the result files and figures "
+                                 "(default: results/SCENARIO_NAME/)")
+    run_parser.add_argument("--no-figures", action="store_true",
+                            help="write the results only, no figures and summary")
     _add_set(run_parser)
     run_parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -99,7 +102,8 @@ def _run(args: argparse.Namespace) -> int:
     from master import results, scenario, simulation
 
     loaded = scenario.load(args.scenario, args.overrides)
-    output = args.out / (loaded.output or f"{args.scenario.stem}.csv")
+    out_dir = args.out if args.out is not None else Path("results") / args.scenario.stem
+    output = out_dir / (loaded.output or f"{args.scenario.stem}.csv")
     results.check_writable(output)
     system = scenario.bind(loaded)
     bar = None if args.quiet or not sys.stderr.isatty() else _ProgressBar(loaded.start, loaded.stop)
@@ -119,10 +123,25 @@ def _run(args: argparse.Namespace) -> int:
         summary += f", energy residual {stats['energy_residual']:.3g} J"
     if result.completed:
         print(f"{summary}; results: {path}")
+        if not args.no_figures and "human" in system.interfaces:
+            _figures(path)
         return EXIT_OK
     print(f"exocosim run: {result.message}", file=sys.stderr)
     print(f"{result.status}: {summary}; partial results: {path}")
     return EXIT_FAILURE
+
+
+def _figures(result_file: Path) -> None:
+    """The report's figures and summary for one run, beside its results (a run's figures are a
+    by-product: if they cannot be made, say so and keep the results)."""
+    from master import report
+
+    try:
+        written = report.report([result_file], result_file.parent)
+    except Exception as error:  # noqa: BLE001 - the run itself succeeded
+        print(f"exocosim run: no figures: {error}", file=sys.stderr)
+        return
+    print(f"figures and summary: {', '.join(p.name for p in written)} in {result_file.parent}")
 
 
 def _variables(args: argparse.Namespace) -> int:

@@ -158,8 +158,13 @@ def figure_latent_tracking(run: Run, s: int, path: Path) -> Path:
     wrench = run.vector("process.F_Ee")
     ax = axes[-1]
     _shade(ax, windows)
-    ax.plot(run.time, wrench[:, 2], color="C2", label="force F_z [N]")
-    ax.plot(run.time, wrench[:, 5], color="C4", label="moment M_z [N m]")
+    # The components that act (world frame; by default along the drilling direction x).
+    for k, (name, unit, color) in enumerate([("F", "N", "C2"), ("M", "N m", "C4")]):
+        for a, axis in enumerate("xyz"):
+            component = wrench[:, 3 * k + a]
+            if np.abs(component).max() > 1e-9:
+                ax.plot(run.time, component, color=color, linestyle="-:--"[a],
+                        label=f"{'force' if name == 'F' else 'moment'} {name}_{axis} [{unit}]")
     ax.set(xlabel="time [s]", ylabel="process wrench [N, N m]")
     ax.legend(fontsize=8, loc="lower right")
     ax.grid(True, alpha=0.3)
