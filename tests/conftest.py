@@ -81,8 +81,8 @@ class Fmu:
 
     def __setitem__(self, base: str, value) -> None:
         variable = self.variables[self.names(base)[0]]
-        values = list(np.atleast_1d(np.asarray(value)).ravel())
         refs = self.refs(base)
+        values = list(np.broadcast_to(np.asarray(value).ravel(), (len(refs),)))
         if variable.type == "Real":
             self.slave.setReal(refs, [float(x) for x in values])
         elif variable.type == "Boolean":

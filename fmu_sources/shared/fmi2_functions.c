@@ -237,56 +237,41 @@ static fmi2Status begin_get(Instance *inst, const char *call) {
     return update_outputs(inst);
 }
 
+/* Every getter: outputs up to date, each value reference checked for existence and type. */
+#define GET_BODY(call, TYPE, read)                                                                 \
+    Instance *inst = c;                                                                            \
+    fmi2Status status = begin_get(inst, call);                                                     \
+    if (status > fmi2Warning) return status;                                                       \
+    for (size_t i = 0; i < nvr; i++) {                                                             \
+        const VariableInfo *info = lookup(inst, vr[i], TYPE, call);                                \
+        if (!info) return fmi2Error;                                                               \
+        value[i] = read(element(inst, info));                                                      \
+    }                                                                                              \
+    return status;
+
+#define READ_REAL(p) (*(double *)(p))
+#define READ_INT(p) (*(int *)(p))
+#define READ_BOOL(p) (*(int *)(p) ? fmi2True : fmi2False)
+#define READ_STRING(p) ((const char *)(p))
+
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        fmi2Real value[]) {
-    Instance *inst = c;
-    fmi2Status status = begin_get(inst, "fmi2GetReal");
-    if (status > fmi2Warning) return status;
-    for (size_t i = 0; i < nvr; i++) {
-        const VariableInfo *info = lookup(inst, vr[i], TYPE_REAL, "fmi2GetReal");
-        if (!info) return fmi2Error;
-        value[i] = *(double *)element(inst, info);
-    }
-    return status;
+    GET_BODY("fmi2GetReal", TYPE_REAL, READ_REAL)
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           fmi2Integer value[]) {
-    Instance *inst = c;
-    fmi2Status status = begin_get(inst, "fmi2GetInteger");
-    if (status > fmi2Warning) return status;
-    for (size_t i = 0; i < nvr; i++) {
-        const VariableInfo *info = lookup(inst, vr[i], TYPE_INTEGER, "fmi2GetInteger");
-        if (!info) return fmi2Error;
-        value[i] = *(int *)element(inst, info);
-    }
-    return status;
+    GET_BODY("fmi2GetInteger", TYPE_INTEGER, READ_INT)
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           fmi2Boolean value[]) {
-    Instance *inst = c;
-    fmi2Status status = begin_get(inst, "fmi2GetBoolean");
-    if (status > fmi2Warning) return status;
-    for (size_t i = 0; i < nvr; i++) {
-        const VariableInfo *info = lookup(inst, vr[i], TYPE_BOOLEAN, "fmi2GetBoolean");
-        if (!info) return fmi2Error;
-        value[i] = *(int *)element(inst, info) ? fmi2True : fmi2False;
-    }
-    return status;
+    GET_BODY("fmi2GetBoolean", TYPE_BOOLEAN, READ_BOOL)
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                          fmi2String value[]) {
-    Instance *inst = c;
-    fmi2Status status = begin_get(inst, "fmi2GetString");
-    if (status > fmi2Warning) return status;
-    for (size_t i = 0; i < nvr; i++) {
-        const VariableInfo *info = lookup(inst, vr[i], TYPE_STRING, "fmi2GetString");
-        if (!info) return fmi2Error;
-        value[i] = (const char *)element(inst, info);
-    }
-    return status;
+    GET_BODY("fmi2GetString", TYPE_STRING, READ_STRING)
 }
 
 /* FMI 2.0's rules for which variables may be set in which state. */
