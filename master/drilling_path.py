@@ -3,8 +3,8 @@
 The hand point H_c starts at its rest position (the human model's home posture), moves to the wall,
 pushes the drill in to the drilling depth, holds, retracts to rest, and does this once per drilling
 cycle. The wall is a vertical plane in front of the person (normal -x); drilling goes along +x. The
-hand keeps its rest orientation throughout, so the drill axis stays fixed while it is carried and fed
-(the paper keeps the task frame parallel to the world frame).
+path fixes the hand's position only: its orientation along the way is the one the exoskeleton's
+handle takes there (master/demonstration.py), since the hand holds the handle.
 
 Every move between two waypoints is a minimum-jerk profile, s(τ) = 10τ³ - 15τ⁴ + 6τ⁵, so position,
 velocity and acceleration are continuous and velocity and acceleration vanish at every waypoint.
@@ -29,7 +29,7 @@ class DrillingPath:
     rest_position: tuple[float, float, float]
     """Hand position at rest, where the path starts and ends each cycle (the home posture's H_c)."""
     rest_orientation: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
-    """Hand orientation held along the whole path, unit quaternion (w, x, y, z)."""
+    """Hand orientation at rest, where the path starts, unit quaternion (w, x, y, z)."""
     contact_offset: tuple[float, float, float] = (0.08, 0.0, 0.10)
     """Hand position at wall contact relative to rest: 8 cm forward and 10 cm up, which the arm
     reaches with the elbow still bent by about 50 deg at full depth. The wall plane lies one tool

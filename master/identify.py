@@ -1,7 +1,10 @@
 """``exocosim identify``: make the drilling demonstration and identify its kinematic synergies.
 
 Writes the tables and the synergy file of master/demonstration.py (by default into scenarios/data/)
-and prints how closely the inverse kinematics followed the path and what s the PCA chose.
+and prints how closely the inverse kinematics of the exoskeleton and of the human followed the path
+and what s the PCA chose. The default variance share, 99 %, gives s = 2 (the paper's): with s = 1
+(98.6 % on the current model) the reconstructed postures put the hand up to 26 mm off the path, with
+s = 2 up to 12 mm.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ from pathlib import Path
 
 from master.drilling_path import DrillingPath
 
-DEFAULT_THRESHOLD = 0.95
+DEFAULT_THRESHOLD = 0.99
 DEFAULT_DT = 0.01
 EXIT_OK, EXIT_USAGE = 0, 2
 
@@ -53,6 +56,9 @@ def identify_command(args: argparse.Namespace) -> int:
         print(f"exocosim identify: {error}", file=sys.stderr)
         return EXIT_USAGE
     s = synergies.s
+    print(f"exoskeleton: handle within {demo.handle_position_error.max() * 1000:.4f} mm of the path, "
+          f"the hand turning with it by up to "
+          f"{np.degrees(demonstration.max_rotation(demo.hand_orientation)):.1f} deg")
     print(f"demonstration: {output / demonstration.DEMO_FILE} ({demo.times.size} samples, hand "
           f"within {demo.position_error.max() * 1000:.2f} mm and "
           f"{np.degrees(demo.orientation_error.max()):.2f} deg of the path)")

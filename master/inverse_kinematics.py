@@ -1,25 +1,35 @@
-"""Inverse kinematics of the hand on the human model, for the demonstrated drilling movement.
+"""Inverse kinematics of the human's hand and of the exoskeleton's handle, for the demonstration.
 
 The paper (Kuehn et al. 2018, Sec. V-A, footnote 3) obtains q_H,demo(t) by inverse kinematics of a
-predefined Cartesian path. Here, at every sample of the path, the joint angles q minimise
+predefined Cartesian path. Two solvers share one damped-least-squares minimiser (Levenberg-Marquardt
+steps with the joint limits as bounds):
+
+- :class:`HandleIk`, the exoskeleton ("3rd Arm"): the handle E_c at the path's position, with the
+  posture as close as possible to the nominal one, q_E0, and every joint a margin inside its range.
+  Its six joints leave three degrees of freedom beyond the position, so the minimiser is unique and
+  the handle's orientation along the path follows from it; that is the orientation the hand takes.
+- :class:`HandIk`, the human: at every sample the joint angles q minimise
 
     |w_p (x(q) - x_d)|² + |w_o log(R(q) R_d^T)|² + |P (q - q_home)|² + |w_s ρ(q)|²
 
-within the joint limits: x, R the position and orientation of the hand site (H_c), P a diagonal
-posture weight (strong on the shoulder girdle SC/AC so that the clavicle and scapula stay near their
-home posture, weak on the arm), and ρ the distances of the scapula points TS and AI from the thorax
-ellipsoid (the scapulothoracic gliding plane of the DAS3 model, reference/human_model_facts.md).
-The minimiser is found by damped least squares (Levenberg-Marquardt steps with the joint limits as
-bounds). The posture term makes the minimiser unique, so it is a smooth function of the target and
-does not depend on the previous sample, which serves only as the starting guess: the joint
-trajectory is as smooth in time as the hand path.
+  within the joint limits: x, R the position and orientation of the hand site (H_c), P a diagonal
+  posture weight (strong on the shoulder girdle SC/AC so that the clavicle and scapula stay near
+  their home posture, weak on the arm), and ρ the distances of the scapula points TS and AI from the
+  thorax ellipsoid (the scapulothoracic gliding plane of the DAS3 model,
+  reference/human_model_facts.md).
 
-The model is the same MJCF file the human FMU loads (fmu_sources/human/resources/human.xml); only its
-kinematics are used, through the ``mujoco`` Python bindings.
+In both the posture term makes the minimiser unique, so it is a smooth function of the target and does
+not depend on the previous sample, which serves only as the starting guess: the joint trajectory is
+as smooth in time as the path.
+
+The models are the MJCF files the FMUs load (fmu_sources/human/resources/human.xml,
+fmu_sources/exoskeleton/resources/exoskeleton.xml); only their kinematics are used, through the
+``mujoco`` Python bindings.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -28,6 +38,7 @@ import numpy as np
 from scipy.optimize import lsq_linear
 
 HAND_SITE = "hand_grip"
+HANDLE_SITE = "handle"
 HOME_KEY = "home"
 SCAPULA_SITES = ("TS", "AI")
 THORAX_ELLIPSOID = "thorax_ellipsoid"
@@ -149,47 +160,14 @@ class HandIk:
         orientation = np.asarray(orientation, dtype=float)
         q = np.clip(self.q_home if q_start is None else np.asarray(q_start, dtype=float),
                     self.lower, self.upper)
-        # Levenberg-Marquardt with Nielsen's update of the damping μ = λ² from the gain ratio
-        # (actual over predicted decrease of the cost): shrink it after good steps, grow it
-        # geometrically after rejected ones.
-        mu, growth = self.weights.damping ** 2, 2.0
-        residual, jacobian = self._residual(q, position, orientation)
-        cost = residual @ residual
-        iterations = 0
-        for iterations in range(1, self.max_iterations + 1):
-            step = self._damped_step(q, residual, jacobian, np.sqrt(mu))
-            if np.max(np.abs(step)) < self.step_tolerance:
-                break
-            trial_residual, trial_jacobian = self._residual(q + step, position, orientation)
-            trial_cost = trial_residual @ trial_residual
-            linear = residual + jacobian @ step
-            predicted = cost - linear @ linear
-            gain = (cost - trial_cost) / predicted if predicted > 0 else -1.0
-            if gain > 0:
-                q, residual, jacobian, cost = q + step, trial_residual, trial_jacobian, trial_cost
-                mu *= max(1.0 / 3.0, 1.0 - (2.0 * gain - 1.0) ** 3)
-                growth = 2.0
-            else:
-                mu *= growth
-                growth *= 2.0
+        q, iterations = minimise(lambda q: self._residual(q, position, orientation), q,
+                                 self.lower, self.upper, self.weights.damping,
+                                 self.step_tolerance, self.max_iterations)
         hand_position, hand_orientation = self.hand_pose(q)
         return IkResult(q=q, position_error=float(np.linalg.norm(hand_position - position)),
                         orientation_error=float(np.linalg.norm(
                             _rotation_vector(hand_orientation, orientation))),
                         iterations=iterations)
-
-    def _damped_step(self, q: np.ndarray, residual: np.ndarray, jacobian: np.ndarray,
-                     damping: float) -> np.ndarray:
-        """argmin |J Δq + r|² + λ²|Δq|² with q + Δq within the joint limits."""
-        n = q.size
-        matrix = np.vstack([jacobian, damping * np.eye(n)])
-        target = np.concatenate([-residual, np.zeros(n)])
-        lower, upper = self.lower - q, self.upper - q
-        if np.all(np.isinf(lower)) and np.all(np.isinf(upper)):
-            return np.linalg.lstsq(matrix, target, rcond=None)[0]
-        # lsq_linear needs lower < upper strictly: a joint sitting on its limit gets a tiny interval.
-        upper = np.maximum(upper, lower + 1e-15)
-        return lsq_linear(matrix, target, bounds=(lower, upper), method="bvls").x
 
     def track(self, positions: np.ndarray, orientations: np.ndarray, q_start=None
               ) -> list[IkResult]:
@@ -206,6 +184,145 @@ class HandIk:
         return results
 
 
+@dataclass(frozen=True)
+class HandleIkWeights:
+    """Weights of the exoskeleton's IK objective |x(q) - x_d|² + |w_q (q - q_E0)|², and its margin."""
+
+    posture: float = 1e-3
+    """Deviation from the nominal posture q_E0, metres of handle position error per radian: turning
+    the joints 0.1 rad away costs as much as missing the target by 0.1 mm. So small that the
+    position is met to micrometres (the minimiser is, to that accuracy, the posture closest to q_E0
+    among those that reach the position), large enough to make it unique."""
+    limit_margin: float = np.radians(5.0)
+    """Every joint stays this far inside its range [rad], so that the human's tracking errors in the
+    simulation do not push the exoskeleton into its elastic end stops."""
+    damping: float = 1e-3
+    """Initial damping λ of the least-squares steps [m/rad]; adapted while iterating."""
+
+
+class HandleIk:
+    """Position inverse kinematics of the exoskeleton's handle E_c, posture-regularized."""
+
+    def __init__(self, model_path: Path | str, base_pose, q_reference,
+                 weights: HandleIkWeights = HandleIkWeights(), site: str = HANDLE_SITE,
+                 step_tolerance: float = 1e-10, max_iterations: int = 200):
+        """``base_pose``: MDH frame 0 in the world (position, quaternion w x y z), as the FMU's
+        parameter of that name places it; ``q_reference``: the nominal posture q_E0 [rad]."""
+        model_path = Path(model_path)
+        self.model = _load(model_path, "exoskeleton model")
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        base = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "base")
+        if base < 0:
+            raise ValueError(f"{model_path}: no body 'base' (MDH frame 0)")
+        base_pose = np.asarray(base_pose, dtype=float)
+        m.body_pos[base] = base_pose[:3]
+        m.body_quat[base] = base_pose[3:] / np.linalg.norm(base_pose[3:])
+        mujoco.mj_setConst(m, self.data)   # frame shortcuts follow the moved base, as in the FMU
+        self.site = _site_id(m, site, model_path)
+        self.weights = weights
+        self.step_tolerance = step_tolerance
+        self.max_iterations = max_iterations
+        self.joint_names = [m.joint(j).name for j in range(m.njnt)]
+        self.q_reference = np.asarray(q_reference, dtype=float)
+        if self.q_reference.shape != (m.nq,):
+            raise ValueError(f"q_reference needs {m.nq} joint angles, got {self.q_reference.size}")
+        self.lower = m.jnt_range[:, 0] + weights.limit_margin
+        self.upper = m.jnt_range[:, 1] - weights.limit_margin
+        outside = (self.q_reference < self.lower) | (self.q_reference > self.upper)
+        if outside.any():
+            raise ValueError(f"q_reference is not {np.degrees(weights.limit_margin):g} deg inside the "
+                             f"range of {', '.join(np.array(self.joint_names)[outside])}")
+
+    def handle_pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Position [m] and orientation (unit quaternion w, x, y, z) of the handle at q."""
+        self.data.qpos[:] = q
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)
+        return self.data.site_xpos[self.site].copy(), _site_quaternion(self.data, self.site)
+
+    def _residual(self, q: np.ndarray, position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        w = self.weights.posture
+        handle, _ = self.handle_pose(q)
+        jacp = np.zeros((3, self.model.nv))
+        mujoco.mj_jacSite(self.model, self.data, jacp, None, self.site)
+        return (np.concatenate([handle - position, w * (q - self.q_reference)]),
+                np.vstack([jacp, w * np.eye(q.size)]))
+
+    def solve(self, position, q_start=None) -> IkResult:
+        """Joint angles that put the handle at ``position``, nearest to q_E0 (the iteration starts
+        at ``q_start``, default q_E0). ``orientation_error`` is the handle's rotation from its
+        orientation at q_E0: what the posture term leaves to the orientation."""
+        position = np.asarray(position, dtype=float)
+        q = np.clip(self.q_reference if q_start is None else np.asarray(q_start, dtype=float),
+                    self.lower, self.upper)
+        q, iterations = minimise(lambda q: self._residual(q, position), q, self.lower, self.upper,
+                                 self.weights.damping, self.step_tolerance, self.max_iterations)
+        handle, orientation = self.handle_pose(q)
+        _, nominal = self.handle_pose(self.q_reference)
+        return IkResult(q=q, position_error=float(np.linalg.norm(handle - position)),
+                        orientation_error=float(np.linalg.norm(_rotation_vector(orientation, nominal))),
+                        iterations=iterations)
+
+    def track(self, positions: np.ndarray) -> list[IkResult]:
+        """Solve for each row of ``positions`` (N, 3), each sample starting from the previous one."""
+        results, q = [], None
+        for position in np.atleast_2d(positions):
+            results.append(self.solve(position, q))
+            q = results[-1].q
+        return results
+
+
+# ---- the shared minimiser -----------------------------------------------------------------------
+
+Residual = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
+def minimise(residual: Residual, q: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+             damping: float, step_tolerance: float, max_iterations: int) -> tuple[np.ndarray, int]:
+    """argmin |r(q)|² within lower <= q <= upper, from the start q; ``residual`` returns r(q) and
+    dr/dq. Returns the minimiser and the number of iterations.
+
+    Levenberg-Marquardt with Nielsen's update of the damping μ = λ² from the gain ratio (actual over
+    predicted decrease of the cost): shrink it after good steps, grow it geometrically after rejected
+    ones. Converged when no joint would move more than ``step_tolerance``."""
+    mu, growth = damping ** 2, 2.0
+    r, jacobian = residual(q)
+    cost = r @ r
+    iterations = 0
+    for iterations in range(1, max_iterations + 1):
+        step = _damped_step(q, r, jacobian, np.sqrt(mu), lower, upper)
+        if np.max(np.abs(step)) < step_tolerance:
+            break
+        trial_r, trial_jacobian = residual(q + step)
+        trial_cost = trial_r @ trial_r
+        linear = r + jacobian @ step
+        predicted = cost - linear @ linear
+        gain = (cost - trial_cost) / predicted if predicted > 0 else -1.0
+        if gain > 0:
+            q, r, jacobian, cost = q + step, trial_r, trial_jacobian, trial_cost
+            mu *= max(1.0 / 3.0, 1.0 - (2.0 * gain - 1.0) ** 3)
+            growth = 2.0
+        else:
+            mu *= growth
+            growth *= 2.0
+    return q, iterations
+
+
+def _damped_step(q: np.ndarray, residual: np.ndarray, jacobian: np.ndarray, damping: float,
+                 lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """argmin |J Δq + r|² + λ²|Δq|² with q + Δq within [lower, upper]."""
+    n = q.size
+    matrix = np.vstack([jacobian, damping * np.eye(n)])
+    target = np.concatenate([-residual, np.zeros(n)])
+    lower, upper = lower - q, upper - q
+    if np.all(np.isinf(lower)) and np.all(np.isinf(upper)):
+        return np.linalg.lstsq(matrix, target, rcond=None)[0]
+    # lsq_linear needs lower < upper strictly: a joint sitting on its limit gets a tiny interval.
+    upper = np.maximum(upper, lower + 1e-15)
+    return lsq_linear(matrix, target, bounds=(lower, upper), method="bvls").x
+
+
 def joint_rates(times: np.ndarray, q: np.ndarray) -> np.ndarray:
     """q̇ of a sampled joint trajectory by second-order finite differences (one-sided at the ends)."""
     return np.gradient(q, times, axis=0, edge_order=2)
@@ -213,9 +330,9 @@ def joint_rates(times: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 # ---- helpers ------------------------------------------------------------------------------------
 
-def _load(path: Path) -> mujoco.MjModel:
+def _load(path: Path, what: str = "human model") -> mujoco.MjModel:
     if not path.is_file():
-        raise ValueError(f"human model not found: {path}")
+        raise ValueError(f"{what} not found: {path}")
     try:
         return mujoco.MjModel.from_xml_path(str(path))
     except ValueError as error:  # MuJoCo's compiler reports malformed models as ValueError

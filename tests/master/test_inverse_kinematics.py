@@ -1,4 +1,4 @@
-"""master/inverse_kinematics.py: damped-least-squares IK of the hand.
+"""master/inverse_kinematics.py: damped-least-squares IK of the hand and of the exoskeleton handle.
 
 A planar two-link arm, whose inverse kinematics is known in closed form, checks the solver itself;
 the human model checks the full objective (posture, orientation, scapula on the thorax).
@@ -170,3 +170,60 @@ def test_joint_rates_move_the_hand_at_the_path_velocity(human_ik, human_path):
     error = np.linalg.norm(np.array(hand_velocity) - velocities, axis=1)
     peak = np.max(np.linalg.norm(velocities, axis=1))
     assert np.max(error) < 0.02 * peak
+
+
+# ---- the exoskeleton's handle ------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def handle_ik():
+    from master.demonstration import exoskeleton_ik
+    return exoskeleton_ik()
+
+
+def handle_jacobian(ik, q) -> np.ndarray:
+    ik.handle_pose(q)
+    jacp = np.zeros((3, ik.model.nv))
+    mujoco.mj_jacSite(ik.model, ik.data, jacp, None, ik.site)
+    return jacp
+
+
+@needs_human
+def test_exoskeleton_reaches_the_drilling_path_inside_its_ranges(handle_ik, human_path):
+    """Every position of the hand's path is met within 0.01 mm, every joint at least the margin
+    inside its range (the fixed-orientation path drove q5 into its stop)."""
+    positions, _, _ = human_path.sample(human_path.times(0.05))
+    results = handle_ik.track(positions)
+    q = np.array([r.q for r in results])
+    assert max(r.position_error for r in results) < 1e-5                # m
+    margin = handle_ik.weights.limit_margin
+    ranges = handle_ik.model.jnt_range
+    assert np.all(q >= ranges[:, 0] + margin - 1e-12) and np.all(q <= ranges[:, 1] - margin + 1e-12)
+
+
+@needs_human
+def test_exoskeleton_posture_is_the_nearest_to_its_nominal_one(handle_ik, human_path):
+    """Optimality of min |q - q_E0|² subject to handle(q) = x: q - q_E0 has no component in the
+    null space of the position Jacobian (the moves that keep the handle in place)."""
+    result = handle_ik.solve(human_path.depth_position)
+    jacp = handle_jacobian(handle_ik, result.q)
+    null = np.linalg.svd(jacp)[2][3:]                     # 3 joint directions that keep the handle
+    deviation = result.q - handle_ik.q_reference
+    assert np.linalg.norm(deviation) > 0.1                # the target is away from the nominal pose
+    assert np.max(np.abs(null @ deviation)) < 1e-3 * np.linalg.norm(deviation)
+
+
+@needs_human
+def test_exoskeleton_trajectory_is_independent_of_the_sampling(handle_ik, human_path):
+    fine, coarse = human_path.times(0.05), human_path.times(0.25)
+    q_fine = np.array([r.q for r in handle_ik.track(human_path.sample(fine)[0])])
+    q_coarse = np.array([r.q for r in handle_ik.track(human_path.sample(coarse)[0])])
+    np.testing.assert_allclose(q_fine[::5], q_coarse, atol=1e-6)
+
+
+def test_exoskeleton_ik_refuses_a_nominal_posture_outside_the_margin():
+    from master.demonstration import EXOSKELETON_MODEL
+    from master.inverse_kinematics import HandleIk
+    with pytest.raises(ValueError, match="not 5 deg inside the range of q4"):
+        HandleIk(EXOSKELETON_MODEL, [0, 0, 0, 1, 0, 0, 0], [0, 0, 0, 0.01, 0.5, 0])
+    with pytest.raises(ValueError, match="exoskeleton model not found"):
+        HandleIk("nowhere.xml", [0, 0, 0, 1, 0, 0, 0], [0] * 6)
