@@ -12,7 +12,7 @@ import logging
 import os
 import shutil
 import tempfile
-from ctypes import POINTER, byref, c_double, c_uint
+from ctypes import POINTER, addressof, byref, c_double, c_uint, c_void_p, cast
 from pathlib import Path
 
 import numpy as np
@@ -167,6 +167,10 @@ class Instance:
         if status > 1:
             raise FmuError(self.name, f"fmi2DoStep(t={t:.9g}, h={h:.3g})", status, self._last_error())
 
+    def step_addresses(self) -> tuple[int, int]:
+        """Component and fmi2DoStep as C addresses (for a loop outside Python)."""
+        return self.component, cast(self._do_step, c_void_p).value
+
     def save_state(self) -> None:
         """Keep the FMU's state (one slot, reused) for :meth:`restore_state`."""
         status = self._get_state(self.component, byref(self._state))
@@ -206,6 +210,12 @@ class RealPort:
         self._ptr = buffer.ctypes.data_as(POINTER(c_double))
         self._get = instance._get_real
         self._set = instance._set_real
+
+    def addresses(self) -> tuple[int, int, int, int, int, int]:
+        """Component, fmi2GetReal, fmi2SetReal, value references, count and buffer as C addresses
+        (for a loop outside Python that makes the same calls)."""
+        return (self._component, cast(self._get, c_void_p).value, cast(self._set, c_void_p).value,
+                addressof(self._vrs), self._n, self.buffer.ctypes.data)
 
     def get(self) -> None:
         """Read the FMU's values into the buffer."""

@@ -402,10 +402,23 @@ class _Binder:
     def fail(self, place: str, message: str) -> NoReturn:
         raise ScenarioError(f"{self.where}: {place}: {message}")
 
+    def check_algorithm(self, wires: list) -> None:
+        """The implicit coupling ports add the coupling's change within a step themselves; iterating
+        the step to its end-of-step wrench would count that stiffness twice."""
+        if self.scenario.algorithm.name != "iterative":
+            return
+        ports = [w for w in wires if w.source.variable.name in ("port_stiffness", "port_damping")]
+        if ports:
+            self.fail("algorithm", f"'iterative' cannot be combined with the implicit coupling "
+                      f"ports ({ports[0].source.fmu}.{ports[0].source.variable.name} -> "
+                      f"{ports[0].target.fmu}.{ports[0].target.variable.name}); use gauss_seidel "
+                      "or jacobi, or give the scenario connections without them")
+
     def system(self) -> System:
         from master.algorithms import exchange_order
 
         wires = self.wires()
+        self.check_algorithm(wires)
         tables = self.tables()
         settings = self.settings(wires, tables)
         self.check_inputs_fed(wires, tables, settings)

@@ -135,6 +135,21 @@ class Network:
             if self._fetch_into(target) or target in self._tables_due:
                 self._deliver_to(target)
 
+    def feed_calls(self, fmu: str) -> list[tuple[str, RealPort]]:
+        """The calls :meth:`feed` makes when every source has changed: ("get", port) reads a
+        connection, ("set", port) sends an FMU its inputs, in order (for a loop outside Python)."""
+        calls: list[tuple[str, RealPort]] = []
+        for target in self._plans[fmu]:
+            calls += [("get", f.port) for f in self._fetch[target]]
+            if target in self._deliver:
+                calls.append(("set", self._deliver[target]))
+        return calls
+
+    @property
+    def tables(self) -> list[tuple[TableInput, np.ndarray]]:
+        """Every table input with the slice of :attr:`inputs` it feeds."""
+        return self._tables
+
     def fetch_all(self) -> None:
         """Jacobi: read every connection's source as it is now, deliver nothing yet."""
         for fmu in self.names:
@@ -342,7 +357,7 @@ def run(system: System, progress: Progress | None = None) -> results.Result:
             instances[name] = Instance(name, iface, messages)
             instances[name].instantiate()
         network = Network(system, instances)
-        _initialize(system, network)
+        initialize(system, network)
         recorder = Recorder(network, system.record, _expected_rows(system))
         _loop(system, network, recorder, stats, progress)
     except KeyboardInterrupt:
@@ -362,7 +377,7 @@ def run(system: System, progress: Progress | None = None) -> results.Result:
                           statistics=stats.as_dict(), status=status, message=message)
 
 
-def _initialize(system: System, network: Network) -> None:
+def initialize(system: System, network: Network) -> None:
     """Parameters, initialization mode, initial copies, a consistent exchange, exit."""
     _enter_initialization(system, network.instances)
     _copy_initial_values(system, network.instances)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from master import scenario, topology
@@ -110,3 +112,12 @@ def test_table_columns_follow_the_result_naming(write_scenario, tmp_path):
     system = scenario.bind(scenario.load(write_scenario(data)))
     (table,) = system.tables
     assert str(table.target) == "b.F" and table.values.shape == (2, 3)
+
+
+def test_iterative_refuses_the_implicit_coupling_ports():
+    """The ports already integrate the coupling's change within a step: iterating would count it
+    twice (and diverges), so the combination is a scenario error."""
+    drilling = Path(__file__).resolve().parents[2] / "scenarios" / "drilling.yaml"
+    loaded = scenario.load(drilling, ["algorithm={name: iterative}"])
+    with pytest.raises(ScenarioError, match="cannot be combined with the implicit coupling ports"):
+        scenario.bind(loaded)
