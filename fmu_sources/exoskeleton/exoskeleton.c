@@ -218,7 +218,8 @@ static void applied_forces(const Instance *inst, Exoskeleton *x) {
     joint_limit_torque(inst, x, tau);
     mju_copy(d->qfrc_applied, tau, EXO_DOF);
     double F_Ec[6];
-    mujoco_port_wrench(&x->mj, &x->handle, inst->v.F_Ec, inst->v.K_Ec, inst->v.D_Ec, F_Ec);
+    mujoco_port_wrench(&x->mj, &x->handle, inst->v.F_Ec, inst->v.K_Ec, inst->v.D_Ec, inst->v.v_Hc,
+                       F_Ec);
     mujoco_apply_wrench(&x->mj, F_Ec, d->site_xpos + 3 * x->handle_site, x->tool_body);
     mujoco_apply_wrench(&x->mj, inst->v.F_Ee, d->site_xpos + 3 * x->tool_site, x->tool_body);
 }

@@ -171,6 +171,9 @@ variables:
   - name: internal_step
     causality: parameter
     variability: fixed
+    # Against the paper's coupling stiffness the handle's rotation is a 2800 rad/s mode, integrated
+    # implicitly by the port: 1 ms damps it numerically, which keeps every study stable but distorts
+    # the coupled drilling motion; the drilling scenarios set 0.25 ms (docs/exoskeleton.md).
     start: 0.001
     min: 1.0e-6
     max: 0.01
@@ -182,6 +185,12 @@ variables:
     start: [0, 0, 0, 0, 0, 0]
     unit: "1"
     description: wrench on the handle from the coupling (force N, moment N m about E_c; world frame)
+  - name: v_Hc
+    causality: input
+    start: [0, 0, 0, 0, 0, 0]
+    unit: "1"
+    description: >-
+      twist of the hand H_c (from the human's hand_twist; linear m/s, angular rad/s, world): within a communication step the coupling's partner is predicted to move on at it
   - name: K_Ec
     causality: input
     start: [0, 0, 0, 0, 0, 0]

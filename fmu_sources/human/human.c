@@ -318,7 +318,8 @@ static void apply_forces(const Instance *inst, Human *h, const double F[NM]) {
             for (int a = 0; a < 3; a++)
                 qfrc[j] += sign[k] * h->site_jac[k][a][j] * point_force[k][a];
     double wrench[6];
-    mujoco_port_wrench(&h->mj, &h->hand, inst->v.F_Hc, inst->v.K_Hc, inst->v.D_Hc, wrench);
+    mujoco_port_wrench(&h->mj, &h->hand, inst->v.F_Hc, inst->v.K_Hc, inst->v.D_Hc, inst->v.v_Ec,
+                       wrench);
     for (int a = 0; a < 6; a++) wrench[a] += inst->v.F_hand[a];
     mujoco_apply_wrench(&h->mj, wrench, d->site_xpos + 3 * h->hand_site, h->hand_body);
 }

@@ -73,6 +73,7 @@ void mujoco_use_implicit_ports(MujocoModel *mj) {
 }
 
 void mujoco_port_begin(const MujocoModel *mj, MujocoPort *port) {
+    port->t0 = mj->d->time;
     memcpy(port->pos0, mj->d->site_xpos + 3 * port->site, sizeof port->pos0);
     memcpy(port->mat0, mj->d->site_xmat + 9 * port->site, sizeof port->mat0);
     mujoco_site_twist(mj, port->site, port->twist0);
@@ -89,9 +90,12 @@ static void port_displacement(const MujocoModel *mj, const MujocoPort *port, dou
 }
 
 void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const double F_in[6],
-                        const double K[6], const double D[6], double F[6]) {
-    double dx[6], twist[6];
+                        const double K[6], const double D[6], const double partner_twist[6],
+                        double F[6]) {
+    double dx[6], twist[6], elapsed = mj->d->time - port->t0;
     port_displacement(mj, port, dx);
+    if (partner_twist)
+        for (int i = 0; i < 6; i++) dx[i] -= partner_twist[i] * elapsed;
     mujoco_site_twist(mj, port->site, twist);
     for (int i = 0; i < 6; i++) F[i] = F_in[i] - K[i] * dx[i] - D[i] * (twist[i] - port->twist0[i]);
 }

@@ -38,13 +38,17 @@ void mujoco_site_twist(const MujocoModel *mj, int site, double twist[6]);
  * the internal steps of the human and exoskeleton: the paper's 2.86 kN m/deg against the hand's
  * inertia oscillates at about 7000 rad/s. A port linearizes the spring seen at a site over one
  * communication step: the wrench input F_in, sampled at the communication point, is applied as
- *   F(t) = F_in - K dx(t) - D dv(t)                       (dx, dv: site motion since that point)
+ *   F(t) = F_in - K (dx(t) - v_p (t - t0)) - D dv(t)     (dx, dv: site motion since that point)
  * with K, D the coupling's stiffness and damping per world axis (coupling.fmu's port_stiffness and
- * port_damping), and the change of F within each internal step is integrated with implicit Euler.
+ * port_damping) and v_p the partner's twist at the communication point t0, so the partner is
+ * predicted to move on at that twist (without it the step's lag of the partner alone gives
+ * k_r * omega * h: 80 N m for the paper's k_r at 0.5 rad/s and 1 ms). The change of F within each
+ * internal step is integrated with implicit Euler.
  * The wrench at each communication point is still exactly the coupling FMU's; with K = D = 0 the
  * port is the plain explicit input. */
 typedef struct {
     int site;            /* where the wrench acts */
+    double t0;           /* MuJoCo time at the start of the communication step */
     double pos0[3];      /* site pose and twist at the start of the communication step */
     double mat0[9];
     double twist0[6];
@@ -54,9 +58,10 @@ typedef struct {
  * needs positions and velocities computed). */
 void mujoco_port_begin(const MujocoModel *mj, MujocoPort *port);
 
-/* The wrench to apply now: F_in - K dx - D dv. */
+/* The wrench to apply now: F_in - K (dx - v_p (t - t0)) - D dv (partner_twist v_p may be NULL). */
 void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const double F_in[6],
-                        const double K[6], const double D[6], double F[6]);
+                        const double K[6], const double D[6], const double partner_twist[6],
+                        double F[6]);
 
 /* One semi-implicit Euler step of length h in which joint damping and the ports' K and D act
  * implicitly. Before: positions and velocities computed for the current state (mj_step1) and
