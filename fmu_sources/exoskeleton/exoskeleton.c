@@ -226,7 +226,7 @@ static void applied_forces(const Instance *inst, Exoskeleton *x) {
 
 fmi2Status model_step(Instance *inst, double h) {
     Exoskeleton *x = exo(inst);
-    if (inst->time == inst->step_start) mujoco_port_begin(&x->mj, &x->handle);
+    if (inst->step_begins) mujoco_port_begin(&x->mj, &x->handle);
     applied_forces(inst, x);
     const double *K[] = {inst->v.K_Ec}, *D[] = {inst->v.D_Ec};
     return mujoco_step_implicit(inst, &x->mj, h, &x->handle, K, D, 1) ? fmi2OK : fmi2Error;

@@ -565,7 +565,7 @@ fmi2Status model_step(Instance *inst, double dt) {
     m->opt.timestep = dt;
     /* mj_step1 is mj_fwdPosition and mj_fwdVelocity (the model has no sensors or controls). */
     if (!h->kinematics_current) mj_step1(m, d);
-    if (inst->time == inst->step_start) mujoco_port_begin(&h->mj, &h->hand);
+    if (inst->step_begins) mujoco_port_begin(&h->mj, &h->hand);
     double u[NM], F[NM];
     current_activation(inst, h, u);
     evaluate_plant(inst, h, u);

@@ -413,8 +413,10 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
     long n = h_max > 0 ? (long)ceil(communicationStepSize / h_max - 1e-9) : 1;
     if (n < 1) n = 1;
     double h = communicationStepSize / (double)n;
-    inst->step_start = currentCommunicationPoint;
+    /* The importer's communication point is the time (they agree to rounding, checked above). */
+    inst->time = currentCommunicationPoint;
     for (long k = 0; k < n; k++) {
+        inst->step_begins = k == 0;
         fmi2Status s = checked(inst, model_step(inst, h));
         if (s > status) status = s;
         if (status > fmi2Warning) return status;

@@ -28,7 +28,7 @@ typedef enum {
 typedef struct Instance {
     ModelVariables v;        /* every declared variable, by name: inst->v.k_t[0] */
     double time;             /* time reached so far (advanced by each internal step) */
-    double step_start;       /* the communication point the current fmi2DoStep started from */
+    bool step_begins;        /* model_step is taking the first internal step of a doStep */
     InstanceState state;
     bool outputs_stale;      /* an input or parameter changed since outputs were computed */
     char *name;

@@ -65,3 +65,46 @@ def test_the_human_hand_held_at_the_paper_stiffness(open_fmu, implicit):
     # The hand ends between its own posture target and the anchor 5.4 mm away, at rest.
     assert offsets[-1] < 5.4e-3
     assert np.ptp(offsets[-50:]) < 2e-5
+
+
+def test_predicting_the_partner_reduces_the_lag_of_a_step(open_fmu):
+    """The anchor turns steadily about the exoskeleton's forearm axis (q6, back-drivable), a motion
+    the handle can follow freely. Held over each 1 ms communication step, the anchor runs ahead by
+    omega h, which the paper's k_r turns into k_r omega h = 33 N m at every communication point.
+    Predicted from its twist at the start of each internal step (0.25 ms: four per communication
+    step), the anchor lags by less: the moment falls to about a third."""
+    import mujoco
+    from scipy.spatial.transform import Rotation
+
+    from master import build
+
+    omega, h, steps = 0.2, 1e-3, 300
+    moments = {}
+    for predict in (False, True):
+        exo = open_fmu("exoskeleton")
+        exo["internal_step"] = 0.00025
+        exo.initialize()
+        coupling = open_fmu("coupling").initialize()
+        model = mujoco.MjModel.from_xml_path(
+            str(build.SOURCES / "exoskeleton" / "resources" / "exoskeleton.xml"))
+        data = mujoco.MjData(model)
+        data.qpos[:] = exo["q_E"]
+        mujoco.mj_kinematics(model, data)
+        axis = data.xaxis[model.joint("q6").id].copy()
+        start = exo["handle_pose"].copy()
+        twist = np.r_[np.zeros(3), omega * axis]
+        w, x, y, z = start[3:]
+        R0 = Rotation.from_quat([x, y, z, w])
+        seen = []
+        for k in range(steps):
+            qx, qy, qz, qw = (Rotation.from_rotvec(omega * k * h * axis) * R0).as_quat()
+            coupling["hand_pose"], coupling["hand_twist"] = np.r_[start[:3], qw, qx, qy, qz], twist
+            coupling["handle_pose"], coupling["handle_twist"] = exo["handle_pose"], exo["handle_twist"]
+            exo["F_Ec"] = coupling["F_Ec"]
+            exo["K_Ec"], exo["D_Ec"] = coupling["port_stiffness"], coupling["port_damping"]
+            exo["v_Hc"] = twist if predict else np.zeros(6)
+            exo.step(h)
+            seen.append(abs(coupling["F_Hc"][3:] @ axis))
+        moments[predict] = np.mean(seen[steps // 2:])
+    assert moments[False] > 20.0, moments
+    assert moments[True] < 0.5 * moments[False], moments
