@@ -120,9 +120,7 @@ def run(system: scenario.System, step: float | None = None) -> Reference:
     messages = MessageLog()
     instances: dict[str, Instance] = {}
     try:
-        for name, iface in system.interfaces.items():
-            instances[name] = Instance(name, iface, messages)
-            instances[name].instantiate()
+        simulation.instantiate(system, messages, instances)
         network = simulation.Network(system, instances)
         simulation.initialize(system, network)
         setup = time.perf_counter() - started

@@ -343,6 +343,14 @@ class Statistics:
 Progress = Callable[[float], None]
 
 
+def instantiate(system: System, messages: MessageLog, instances: dict[str, Instance]) -> None:
+    """Instantiate every FMU of the system into ``instances``, which fills as it goes, so that the
+    caller can free the ones created before a failure."""
+    for name, iface in system.interfaces.items():
+        instances[name] = Instance(name, iface, messages)
+        instances[name].instantiate()
+
+
 def run(system: System, progress: Progress | None = None) -> results.Result:
     """Simulate a bound scenario; returns its result, also a partial one on failure or Ctrl-C."""
     started = time.perf_counter()
@@ -353,9 +361,7 @@ def run(system: System, progress: Progress | None = None) -> results.Result:
     network: Network | None = None
     recorder: Recorder | None = None
     try:
-        for name, iface in system.interfaces.items():
-            instances[name] = Instance(name, iface, messages)
-            instances[name].instantiate()
+        instantiate(system, messages, instances)
         network = Network(system, instances)
         initialize(system, network)
         recorder = Recorder(network, system.record, _expected_rows(system))
@@ -419,9 +425,7 @@ def initial_copy_values(system: System) -> list[list]:
     messages = MessageLog()
     instances: dict[str, Instance] = {}
     try:
-        for name, iface in system.interfaces.items():
-            instances[name] = Instance(name, iface, messages)
-            instances[name].instantiate()
+        instantiate(system, messages, instances)
         _enter_initialization(system, instances)
         return _copy_initial_values(system, instances)
     finally:
