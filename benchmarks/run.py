@@ -1,6 +1,7 @@
-"""The performance table: each FMU alone, the paper scenario co-simulated and by the C reference loop,
-the cost against communication step, internal step and simulated duration, and the accuracy of the
-co-simulation against the reference (docs/performance.md explains every column).
+"""The performance table: each FMU alone, the paper scenario run by the master with its C loop and
+with its Python loop, the cost against communication step, internal step and simulated duration, and
+the accuracy of the co-simulation against a run at a four times finer step (docs/performance.md
+explains every column).
 
     python benchmarks/run.py [--runs 3] [--quick]
 
@@ -25,12 +26,11 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import fmus_alone  # noqa: E402
-import reference  # noqa: E402
 from master import build, scenario, simulation  # noqa: E402
 
 SCENARIO = ROOT / "scenarios" / "drilling.yaml"
 ACCURACY_RECORD = "record.variables=[human.q_H, human.hand_pose]"
-TARGET_RTF, TARGET_REFERENCE_RATIO, TARGET_MASTER_SHARE = 20.0, 1.5, 0.25
+TARGET_RTF, TARGET_OVERHEAD, TARGET_MASTER_SHARE = 20.0, 1.5, 0.25
 HAND_BOUND_MM, JOINT_BOUND_DEG = 1.0, 0.5
 
 
@@ -49,19 +49,15 @@ def _internal(step: float | None) -> list[str]:
 
 
 def measure(case: dict) -> dict:
-    """Time one case: ``fmu`` (one FMU alone), ``cosim`` (the master) or ``reference`` (the C loop)."""
+    """Time one case: ``fmu`` (one FMU alone) or ``cosim`` (the master; ``native``: its C loop)."""
     if case["kind"] == "fmu":
         wall = fmus_alone.time_fmu(build.ensure_built([case["name"]])[case["name"]], case["step"],
                                    case["stop"])
         return {"wall": wall, "fmu": wall, "simulated": case["stop"],
                 "steps": round(case["stop"] / case["step"]), "peak": _peak_mib()}
-    overrides = [f"stop={case['stop']}", f"step={case['step']}", *_internal(case.get("internal"))]
-    system = scenario.bind(scenario.load(SCENARIO, overrides))
-    if case["kind"] == "reference":
-        ref = reference.run(system, case["step"])
-        return {"wall": ref.wall_time, "fmu": sum(ref.fmu_time.values()), "simulated": case["stop"],
-                "steps": ref.steps, "peak": _peak_mib()}
-    result = simulation.run(system)
+    overrides = [f"stop={case['stop']}", f"step={case['step']}", *_internal(case.get("internal")),
+                 f"algorithm.native={'true' if case.get('native', True) else 'false'}"]
+    result = simulation.run(scenario.bind(scenario.load(SCENARIO, overrides)))
     if not result.completed:
         return {"failed": result.message}
     s = result.statistics
@@ -87,22 +83,34 @@ def median_of(case: dict, runs: int) -> dict:
 
 # ---- accuracy (deterministic: one run each, untimed) -----------------------------------------
 
-def accuracy(steps: list[float], reference_step: float) -> tuple[dict, str]:
-    """Hand position (max, mm) and joint angle (RMS, deg) deviation of the co-simulation at each
-    communication step from the C reference loop at ``reference_step``."""
-    ref = reference.run(scenario.bind(scenario.load(SCENARIO, [ACCURACY_RECORD])), reference_step)
+def _run(step: float) -> simulation.results.Result:
+    overrides = [ACCURACY_RECORD, f"step={step}"]
+    return simulation.run(scenario.bind(scenario.load(SCENARIO, overrides)))
+
+
+def accuracy(steps: list[float], finest: float) -> dict:
+    """Hand position (max, mm) and joint angle (RMS, deg; all joints, worst joint) deviation of the
+    run at each communication step from the run at ``finest``. An FMU whose internal step is longer
+    than the communication step takes one internal step per communication step, so as the step
+    shrinks the co-simulation converges to the coupled system's solution; the finest run stands
+    for it."""
+    ref = _run(finest)
+    if not ref.completed:
+        raise RuntimeError(f"the finest run failed: {ref.message}")
     deviations = {}
     for h in steps:
-        result = simulation.run(scenario.bind(scenario.load(SCENARIO, [ACCURACY_RECORD, f"step={h}"])))
+        result = _run(h)
         if not result.completed:
-            deviations[h] = None
+            deviations[h] = result.message
             continue
+        # Both record at the scenario's recording interval, so their rows are at the same times.
+        np.testing.assert_allclose(result.frame["time"], ref.frame["time"], rtol=0, atol=1e-9)
         hand = result.vector("human.hand_pose")[:, :3] - ref.vector("human.hand_pose")[:, :3]
         joints = result.vector("human.q_H") - ref.vector("human.q_H")
         deviations[h] = (1e3 * np.linalg.norm(hand, axis=1).max(),
                          np.degrees(np.sqrt(np.mean(joints ** 2))),
                          np.degrees(np.sqrt(np.mean(joints ** 2, axis=0))).max())
-    return deviations, f"C reference loop at {reference_step * 1e3:g} ms"
+    return deviations
 
 
 # ---- the table ---------------------------------------------------------------------------------
@@ -135,46 +143,43 @@ def main(argv: list[str] | None = None) -> int:
     print(fmus_alone.machine())
     print(f"scenario {SCENARIO.name}: {stop:g} s simulated, communication step {h * 1e3:g} ms; "
           f"median of {args.runs} runs, each in its own process")
-    print("RTF = simulated s per wall s; FMU = share of wall time in doStep (for the master's runs "
-          "the rest, master, is its own Python incl. loading and initialization)\n")
+    print("RTF = simulated s per wall s; FMU = share of wall time in doStep; master = the rest "
+          "(the master's own work incl. loading and initializing the FMUs)\n")
     print(HEADER)
     for name in ("human", "exoskeleton", "coupling", "process"):
         m = median_of({"kind": "fmu", "name": name, "step": h, "stop": 2.0}, args.runs)
         goal = fmus_alone.TARGETS.get(name, fmus_alone.DEFAULT_TARGET)
         print(_row(f"{name} alone", m, f">= {goal:g}x"))
-    cosim = median_of({"kind": "cosim", "step": h, "stop": stop}, args.runs)
-    ref = median_of({"kind": "reference", "step": h, "stop": stop}, args.runs)
-    print(_row("scenario, master (gauss_seidel)", cosim,
+    native = median_of({"kind": "cosim", "step": h, "stop": stop}, args.runs)
+    python = median_of({"kind": "cosim", "step": h, "stop": stop, "native": False}, args.runs)
+    print(_row("scenario, master C loop", native,
                f"RTF >= {TARGET_RTF:g}, master <= {100 * TARGET_MASTER_SHARE:g}%"))
-    print(_row("scenario, C reference loop", ref, "the limit"))
-    if "failed" not in cosim and "failed" not in ref:
-        print(f"co-simulation wall / reference wall = {cosim['wall'] / ref['wall']:.2f} "
-              f"(target <= {TARGET_REFERENCE_RATIO:g})")
+    print(_row("scenario, master Python loop", python, "algorithm.native: false"))
+    for label, m in (("C loop", native), ("Python loop", python)):
+        if "failed" not in m:
+            print(f"{label}: wall / time in doStep = {m['wall'] / m['fmu']:.2f} "
+                  f"(target <= {TARGET_OVERHEAD:g})")
 
-    sweep = [1e-3, 2e-3, 5e-3] if args.quick else [1e-3, 2e-3, 4e-3, 5e-3, 1e-2]
-    print("\ncost and accuracy against the communication step (internal steps 1 ms); deviation "
-          "from the C reference loop at 1 ms over the full scenario")
-    deviations, _ = accuracy(sweep, h)
-    print(HEADER + f"  {'hand max mm':>11} {'q RMS deg':>9} {'worst joint':>11}")
-    for step in sweep:
-        m = median_of({"kind": "cosim", "step": step, "stop": stop}, args.runs)
-        d = deviations[step]
-        dev = "  diverged" if d is None else f"  {d[0]:11.3f} {d[1]:9.3f} {d[2]:11.3f}"
-        print(_row(f"step {step * 1e3:g} ms", m) + dev)
+    sweep = [1e-3, 5e-4] if args.quick else [2e-3, 1e-3, 5e-4, 2.5e-4]
+    finest = 2.5e-4 if args.quick else 1.25e-4
+    print(f"\naccuracy against the communication step (internal steps: the scenario's, at most the "
+          f"communication step); deviation from the run at {finest * 1e3:g} ms over the whole "
+          "scenario")
+    print(f"{'step ms':>8} {'hand max mm':>11} {'q RMS deg':>9} {'worst joint':>11}")
+    for step, d in accuracy(sweep, finest).items():
+        print(f"{step * 1e3:8g}  failed: {d}" if isinstance(d, str) else
+              f"{step * 1e3:8g} {d[0]:11.3f} {d[1]:9.3f} {d[2]:11.3f}")
     print(f"(bounds: hand < {HAND_BOUND_MM:g} mm, joints < {JOINT_BOUND_DEG:g} deg RMS)")
 
     print("\ncost against the internal step (human and exoskeleton; communication step = internal)")
     print(HEADER)
-    for internal in ([1e-3, 5e-4] if args.quick else [2e-3, 1e-3, 5e-4]):
-        case = {"step": internal, "internal": internal, "stop": stop}
-        print(_row(f"internal {internal * 1e3:g} ms, master", median_of({"kind": "cosim", **case},
-                                                                       args.runs)))
-        print(_row(f"internal {internal * 1e3:g} ms, C loop", median_of({"kind": "reference", **case},
-                                                                       args.runs)))
+    for internal in ([1e-3, 5e-4] if args.quick else [1e-3, 5e-4, 2.5e-4]):
+        case = {"kind": "cosim", "step": internal, "internal": internal, "stop": stop}
+        print(_row(f"internal {internal * 1e3:g} ms", median_of(case, args.runs)))
 
     print("\ncost against the simulated duration (should be linear: constant RTF)")
     print(HEADER)
-    for duration in ([1.0, 2.0] if args.quick else [2.5, 5.0, 10.0]):
+    for duration in ([1.0, 2.0] if args.quick else [2.5, 5.0, 10.0, 20.0]):
         print(_row(f"{duration:g} s simulated", median_of({"kind": "cosim", "step": h,
                                                             "stop": duration}, args.runs)))
     return 0

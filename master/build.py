@@ -124,7 +124,10 @@ def build_fmu(source: Path, out_dir: Path = OUTPUT) -> Path:
             z.write(work / "generated" / "modelDescription.xml", "modelDescription.xml")
             z.write(library, f"binaries/linux64/{library.name}")
             if decl.uses_mujoco:
-                z.write(mujoco_dir() / MUJOCO_LIBRARY, f"binaries/linux64/{MUJOCO_LIBRARY}")
+                # Stored, not deflated: loading an instance then copies MuJoCo instead of
+                # decompressing 7.5 MB, which was most of a run's start-up time.
+                z.write(mujoco_dir() / MUJOCO_LIBRARY, f"binaries/linux64/{MUJOCO_LIBRARY}",
+                        compress_type=zipfile.ZIP_STORED)
             resources = source / "resources"
             for path in sorted(p for p in resources.rglob("*") if p.is_file()):
                 z.write(path, f"resources/{path.relative_to(resources)}")

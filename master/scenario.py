@@ -111,6 +111,7 @@ class Algorithm(_Strict):
     max_iterations: int = Field(20, ge=1)           # iterative: per communication step
     relaxation: float = Field(1.0, gt=0, le=1)      # iterative: under-relaxation of the inputs
     adaptive: Adaptive | None = None
+    native: bool = True  # fixed-step gauss_seidel: run the loop in C (same numbers, less overhead)
 
 
 class Record(_Strict):

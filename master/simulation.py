@@ -20,9 +20,9 @@ from typing import Callable
 
 import numpy as np
 
-from master import algorithms, results
+from master import algorithms, native_loop, results
 from master.instance import FmuError, Instance, MessageLog, RealPort
-from master.scenario import Port, System, TableInput, Wire
+from master.scenario import Port, Scenario, System, TableInput, Wire
 
 
 class SimulationError(RuntimeError):
@@ -221,16 +221,16 @@ class _BondMeter:
     def __init__(self, force: Wire, velocity: Wire, network: Network):
         self.force_out = np.zeros(force.source.variable.size)
         self.velocity_out = np.zeros(velocity.source.variable.size)
-        self._force_port = network.instances[force.source.fmu].real_port(
+        self.force_port = network.instances[force.source.fmu].real_port(
             force.source.variable.vrs, self.force_out)
-        self._velocity_port = network.instances[velocity.source.fmu].real_port(
+        self.velocity_port = network.instances[velocity.source.fmu].real_port(
             velocity.source.variable.vrs, self.velocity_out)
         self.force_held = network.inputs[network.slice_of(force)]
         self.velocity_held = network.inputs[network.slice_of(velocity)]
 
     def measure(self) -> tuple[float, float]:
-        self._force_port.get()
-        self._velocity_port.get()
+        self.force_port.get()
+        self.velocity_port.get()
         coupling = float(self.force_out @ self.velocity_held)
         side = float(self.force_held @ self.velocity_out)
         return coupling, coupling - side
@@ -290,9 +290,18 @@ class Recorder:
         self.data = np.full((first, len(self.columns)), np.nan)
         self.count = 0
 
+    def real_ports(self) -> list[RealPort]:
+        """The ports read into each row after the master's columns, in column order, when every
+        recorded value is Real."""
+        return [port for port, _ in self._reals]
+
+    def grow(self) -> None:
+        """Double the rows available."""
+        self.data = np.vstack([self.data, np.full_like(self.data, np.nan)])
+
     def record(self, t: float, h: float, iterations: int, energy_residual: float) -> None:
         if self.count == len(self.data):
-            self.data = np.vstack([self.data, np.full_like(self.data, np.nan)])
+            self.grow()
         row = self.data[self.count]
         row[0:_FIRST_BOND] = (t, h, iterations, energy_residual)
         row[_FIRST_BOND:self._master_width] = self.network.bond_residual
@@ -302,10 +311,15 @@ class Recorder:
         for instance, port, where in self._others:
             row[where] = instance.get_values(port.variable)
         self.count += 1
-        if not np.isfinite(row[self._master_width:]).all():
-            bad = self._master_width + int(np.flatnonzero(~np.isfinite(row[self._master_width:]))[0])
-            raise SimulationError(f"{self.columns[bad]} = {row[bad]} at t = {t:.9g} s: the "
-                                  "simulation diverged")
+        self.check_row(self.count - 1)
+
+    def check_row(self, index: int) -> None:
+        """Raise SimulationError if a recorded value of row ``index`` is not finite."""
+        values = self.data[index, self._master_width:]
+        if not np.isfinite(values).all():
+            bad = self._master_width + int(np.flatnonzero(~np.isfinite(values))[0])
+            raise SimulationError(f"{self.columns[bad]} = {self.data[index, bad]} at t = "
+                                  f"{self.data[index, 0]:.9g} s: the simulation diverged")
 
     def frame(self):
         return results.frame(self.columns, self.data[:self.count])
@@ -330,6 +344,7 @@ class Statistics:
     wall_time: float = 0.0                # s, whole run including initialization
     fmu_time: dict[str, float] = field(default_factory=dict)  # s in doStep, per FMU
     simulated_time: float = 0.0
+    loop: str = "python"                  # the run loop: "native" (C) or "python"
 
     def as_dict(self) -> dict:
         master = self.wall_time - sum(self.fmu_time.values())
@@ -441,20 +456,29 @@ def _expected_rows(system: System) -> int:
     return int(math.ceil((s.stop - s.start) / max(interval, s.step) - 1e-9)) + 2
 
 
+def steps_total(s: Scenario) -> int:
+    """The number of fixed steps from start to stop (the last one may be shorter)."""
+    return int(math.ceil((s.stop - s.start) / s.step - 1e-9))
+
+
 def _loop(system: System, network: Network, recorder: Recorder, stats: Statistics,
           progress: Progress | None) -> None:
+    if native_loop.applies(system):
+        stats.loop = "native"
+        native_loop.run(system, network, recorder, stats, progress)
+        return
     s = system.scenario
     stepper = algorithms.make(s.algorithm, system.order)
     controller = algorithms.StepController(s.algorithm.adaptive) if s.algorithm.adaptive else None
     interval = s.record.interval or 0.0
     # Fixed steps land on t_k = start + k h exactly (no accumulated rounding), as libcosim's do.
-    steps_total = int(math.ceil((s.stop - s.start) / s.step - 1e-9))
+    total = steps_total(s)
     tiny = 1e-9 * s.step
     t, h, k = s.start, s.step, 0
     recorder.record(t, 0.0, 0, 0.0)
     next_record = s.start + interval
     last_report = time.perf_counter()
-    while (k < steps_total) if controller is None else (t < s.stop - tiny):
+    while (k < total) if controller is None else (t < s.stop - tiny):
         h_k = min(h, s.stop - t)
         iterations = stepper.step(network, t, h_k)
         k += 1

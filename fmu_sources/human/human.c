@@ -68,7 +68,11 @@ typedef struct {
     double xi[NM];
     double limit_work;
 
-    /* The plant evaluated at the current positions and velocities (evaluate_plant). */
+    /* The plant evaluated at the current positions and velocities (evaluate_plant), and what it
+     * was evaluated for: the outputs evaluate it at the end of a doStep and the next step at the
+     * same state, so the step reuses it when nothing it depends on changed. */
+    bool plant_current;
+    double plant_u[NM], plant_strength[NM], plant_contact_damping;
     double J_M[NM][NQ];
     MuscleState muscle_state[NM];
     double site_jac[4][3][NQ]; /* translational Jacobians of TS, AI, conoid scapula and clavicle */
@@ -231,6 +235,7 @@ static void set_initial_posture(const Instance *inst, Human *h) {
     mju_copy(h->mj.d->qpos, inst->v.q_H0, NQ);
     mj_forward(h->mj.m, h->mj.d);
     h->kinematics_current = true;
+    h->plant_current = false;
 }
 
 fmi2Status model_initialize(Instance *inst) {
@@ -283,6 +288,14 @@ static double site_velocity(const double jac[3][NQ], const double *qvel, int axi
 static void evaluate_plant(const Instance *inst, Human *h, const double u[NM]) {
     const mjModel *m = h->mj.m;
     const mjData *d = h->mj.d;
+    if (h->plant_current && memcmp(h->plant_u, u, sizeof h->plant_u) == 0 &&
+        memcmp(h->plant_strength, inst->v.strength, sizeof h->plant_strength) == 0 &&
+        h->plant_contact_damping == inst->v.contact_damping)
+        return;
+    h->plant_current = true;
+    memcpy(h->plant_u, u, sizeof h->plant_u);
+    memcpy(h->plant_strength, inst->v.strength, sizeof h->plant_strength);
+    h->plant_contact_damping = inst->v.contact_damping;
     muscle_jacobian(m, d, h->J_M);
     for (int i = 0; i < NM; i++) {
         MuscleParameters p = h->muscle[i];
@@ -446,19 +459,22 @@ static void add_muscle_terms(const Instance *inst, const Human *h, ImplicitTerms
         const double *J = h->J_M[i];
         double k = h->muscle_state[i].stiffness, c = h->muscle_state[i].damping;
         double g = control ? h->activation.gain[i] : 0, w = -(c + dt * k);
-        double Jv = 0, dqv = 0;
-        for (int j = 0; j < NQ; j++) Jv += J[j] * qvel[j];
+        /* row = ∂F/∂q̇ + h ∂F/∂q, so that the muscle adds J_M^T row to B */
+        double Jv = 0, dqv = 0, row[NQ];
+        for (int j = 0; j < NQ; j++) {
+            Jv += J[j] * qvel[j];
+            row[j] = w * J[j];
+        }
         if (g > 0)
-            for (int j = 0; j < NQ; j++) dqv += h->desired.dq[i][j] * qvel[j];
+            for (int j = 0; j < NQ; j++) {
+                dqv += h->desired.dq[i][j] * qvel[j];
+                row[j] += g * (h->desired.dqd[i][j] + dt * h->desired.dq[i][j]);
+            }
         double f = -k * Jv + g * dqv; /* ∂F/∂q q̇ */
         for (int a = 0; a < NQ; a++) {
             if (J[a] == 0) continue;
             t->Kv[a] += J[a] * f;
-            if (w != 0)
-                for (int b = 0; b < NQ; b++) t->B[a][b] += w * J[a] * J[b];
-            if (g > 0)
-                for (int b = 0; b < NQ; b++)
-                    t->B[a][b] += g * J[a] * (h->desired.dqd[i][b] + dt * h->desired.dq[i][b]);
+            for (int b = 0; b < NQ; b++) t->B[a][b] += J[a] * row[b];
         }
     }
 }
@@ -580,7 +596,7 @@ fmi2Status model_step(Instance *inst, double dt) {
     double qvel_old[NQ];
     mju_copy(qvel_old, d->qvel, NQ);
     mj_step2(m, d);
-    h->kinematics_current = false;
+    h->kinematics_current = h->plant_current = false;
     /* The limits' force acts with the step's mean velocity (as the kinetic energy sees it). */
     for (int j = 0; j < NQ; j++)
         h->limit_work += dt * d->qfrc_constraint[j] * 0.5 * (qvel_old[j] + d->qvel[j]);
@@ -673,7 +689,7 @@ void model_load_state(Instance *inst, const void *buffer) {
     Human *h = inst->model;
     const char *p = buffer;
     mujoco_load_state(&h->mj, p);
-    h->kinematics_current = false;
+    h->kinematics_current = h->plant_current = false;
     p += mujoco_state_size(&h->mj);
     memcpy(h->u, p, sizeof h->u);
     memcpy(h->xi, p + sizeof h->u, sizeof h->xi);

@@ -81,14 +81,16 @@ def test_divergence_names_the_fmu_the_time_and_the_variable(write_scenario):
     assert 0 < result.frame["time"].iloc[-1] < 5.0
 
 
-def test_ctrl_c_keeps_the_rows_so_far(write_scenario):
+@pytest.mark.parametrize("name", ["jacobi", "gauss_seidel"])  # the Python loop, the C loop
+def test_ctrl_c_keeps_the_rows_so_far(write_scenario, name):
     def progress(t: float) -> None:
         if t > 0.05:
             raise KeyboardInterrupt
 
-    system = bind(write_scenario, two_mass(stop=1000.0, step=1e-3))
+    system = bind(write_scenario, two_mass(stop=1000.0, step=1e-3, algorithm={"name": name}))
     result = simulation.run(system, progress)
     assert result.status == "interrupted"
+    assert result.statistics["loop"] == ("native" if name == "gauss_seidel" else "python")
     assert 0.05 < result.frame["time"].iloc[-1] < 1000.0
 
 

@@ -1,0 +1,219 @@
+/* The fixed-step Gauss-Seidel run loop in C (see native_loop.py).
+ *
+ * native_loop.py hands over a flat schedule of one communication step: which FMI calls to make in
+ * which order (read a connection into the input buffer, send an FMU its inputs, step an FMU), as
+ * master.algorithms.GaussSeidel makes them through master.simulation.Network. This loop repeats that
+ * schedule, interpolates the input tables, measures the power bonds, accumulates the run statistics
+ * and records rows exactly as master.simulation._loop does, so both give the same numbers; only the
+ * Python overhead of every step is gone. It returns to Python every few hundred steps (progress,
+ * Ctrl-C) and on anything that needs Python's attention: a failed FMI call, a value that is no longer
+ * finite, a full record. */
+#include <math.h>
+#include <stddef.h>
+#include <time.h>
+
+#include "fmi2Functions.h"
+
+/* Real values of one FMU bound to a buffer: fmi2GetReal/fmi2SetReal with their value references. */
+typedef struct {
+    fmi2Component component;
+    fmi2GetRealTYPE *get;
+    fmi2SetRealTYPE *set;
+    const fmi2ValueReference *vrs;
+    size_t n;
+    double *buffer;
+} Port;
+
+typedef struct {
+    fmi2Component component;
+    fmi2DoStepTYPE *do_step;
+} Fmu;
+
+enum { OP_GET = 0, OP_SET = 1, OP_STEP = 2 };
+
+typedef struct {
+    int code;  /* OP_GET, OP_SET (index into ports) or OP_STEP (index into fmus) */
+    int index;
+} Operation;
+
+/* A table input: rows of (time, values), linear or held between rows, end rows held outside. */
+typedef struct {
+    const double *times;
+    const double *values; /* rows x width, row-major */
+    int rows, width, hold;
+    double *target;       /* where the values go in the input buffer */
+    int cursor;           /* rows up to here have times <= the last time asked for */
+} Table;
+
+/* A power bond as master.simulation._BondMeter: the coupling's force and the side's velocity are
+ * read after the step, the held values are the inputs the other side stepped with. */
+typedef struct {
+    int force_port, velocity_port; /* indices into ports */
+    const double *force_held, *velocity_held;
+    int n;
+} Bond;
+
+typedef struct {
+    const Fmu *fmus;
+    const Port *ports;
+    const Operation *schedule;
+    int schedule_length;
+    Table *tables;
+    int table_count;
+    const Bond *bonds;
+    int bond_count;
+    double *bond_residual;    /* W per bond, the last step's */
+    const double *inputs;     /* every fed input (checked for finite values after each step) */
+    int input_count;
+    const int *record_ports;  /* ports read into each recorded row, in order */
+    int record_count;
+    double *rows;             /* the recorder's rows: time, step, iterations, energy residual,
+                                 power residual per bond, then the record ports' values */
+    int row_width;
+    long row_capacity;
+    double *fmu_seconds;      /* wall seconds in doStep, per FMU (added to) */
+    double start, stop, step, interval;
+    long steps_total;
+} Loop;
+
+/* Where the run stands; kept by Python between calls. */
+typedef struct {
+    long k;                       /* steps done */
+    double t;
+    double next_record;
+    long rows;                    /* rows recorded */
+    double simulated_time, energy_residual, energy_residual_abs, power_residual_max;
+    double step_min, step_max;
+    int failed_operation;         /* schedule index of a failed FMI call */
+    int fmi_status;
+} State;
+
+enum { RUN_PAUSED = 0, RUN_DONE = 1, RUN_FMI_FAILED = 2, RUN_INPUT_NOT_FINITE = 3,
+       RUN_RECORD_NOT_FINITE = 4, RUN_RECORD_FULL = 5 };
+
+static double now(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* As master.simulation.interpolate; time only moves forward, so the search resumes at a cursor. */
+static void apply_table(Table *t, double time) {
+    int i = t->cursor;
+    while (i < t->rows && t->times[i] <= time) i++; /* first row after time */
+    t->cursor = i;
+    const double *before = t->values + (size_t)(i > 0 ? i - 1 : 0) * t->width;
+    if (i == 0 || i == t->rows || t->hold) {
+        for (int j = 0; j < t->width; j++) t->target[j] = i == 0 ? t->values[j] : before[j];
+        return;
+    }
+    const double *after = before + t->width;
+    double w = (time - t->times[i - 1]) / (t->times[i] - t->times[i - 1]);
+    for (int j = 0; j < t->width; j++) t->target[j] = before[j] + w * (after[j] - before[j]);
+}
+
+static double dot(const double *a, const double *b, int n) {
+    double sum = 0.0;
+    for (int i = 0; i < n; i++) sum += a[i] * b[i];
+    return sum;
+}
+
+static int all_finite(const double *values, long n) {
+    for (long i = 0; i < n; i++)
+        if (!isfinite(values[i])) return 0;
+    return 1;
+}
+
+/* One Gauss-Seidel step from t over h: the schedule, then the bonds. */
+static int step(const Loop *loop, State *s, double t, double h) {
+    for (int i = 0; i < loop->table_count; i++) apply_table(&loop->tables[i], t);
+    for (int i = 0; i < loop->schedule_length; i++) {
+        const Operation op = loop->schedule[i];
+        fmi2Status status;
+        if (op.code == OP_STEP) {
+            const Fmu *f = &loop->fmus[op.index];
+            double begin = now();
+            status = f->do_step(f->component, t, h, fmi2True);
+            loop->fmu_seconds[op.index] += now() - begin;
+        } else {
+            const Port *p = &loop->ports[op.index];
+            status = op.code == OP_GET ? p->get(p->component, p->vrs, p->n, p->buffer)
+                                       : p->set(p->component, p->vrs, p->n, p->buffer);
+        }
+        if (status > fmi2Warning) {
+            s->failed_operation = i;
+            s->fmi_status = (int)status;
+            return 0;
+        }
+    }
+    for (int b = 0; b < loop->bond_count; b++) {
+        const Bond *bond = &loop->bonds[b];
+        const Port *force = &loop->ports[bond->force_port];
+        const Port *velocity = &loop->ports[bond->velocity_port];
+        int failed = force->get(force->component, force->vrs, force->n, force->buffer) > fmi2Warning
+                  || velocity->get(velocity->component, velocity->vrs, velocity->n,
+                                   velocity->buffer) > fmi2Warning;
+        if (failed) {
+            s->failed_operation = -1;
+            s->fmi_status = fmi2Error;
+            return 0;
+        }
+        double coupling = dot(force->buffer, bond->velocity_held, bond->n);
+        double side = dot(bond->force_held, velocity->buffer, bond->n);
+        loop->bond_residual[b] = coupling - side;
+    }
+    return 1;
+}
+
+/* One row, as master.simulation.Recorder.record; 0 if a recorded value is not finite. */
+static int record(const Loop *loop, State *s, double t, double h) {
+    double *row = loop->rows + (size_t)s->rows * loop->row_width;
+    double *out = row;
+    *out++ = t;
+    *out++ = h;
+    *out++ = 1.0; /* iterations: Gauss-Seidel takes one pass */
+    *out++ = s->energy_residual;
+    for (int b = 0; b < loop->bond_count; b++) *out++ = loop->bond_residual[b];
+    double *values = out;
+    for (int r = 0; r < loop->record_count; r++) {
+        const Port *p = &loop->ports[loop->record_ports[r]];
+        p->get(p->component, p->vrs, p->n, out);
+        out += p->n;
+    }
+    s->rows++;
+    return all_finite(values, out - values);
+}
+
+/* Steps until `until` steps are done (or the run ends or needs Python); returns a RUN_ code. */
+int native_run(const Loop *loop, State *s, long until) {
+    const double tiny = 1e-9 * loop->step;
+    if (until > loop->steps_total) until = loop->steps_total;
+    while (s->k < until) {
+        if (s->rows == loop->row_capacity) return RUN_RECORD_FULL;
+        double t = s->t;
+        double h = loop->stop - t < loop->step ? loop->stop - t : loop->step;
+        if (!step(loop, s, t, h)) return RUN_FMI_FAILED;
+        s->k++;
+        /* Fixed steps land on start + k h exactly (no accumulated rounding). */
+        t = loop->start + (double)s->k * loop->step;
+        if (t > loop->stop - tiny) t = loop->stop;
+        s->t = t;
+        s->simulated_time += h;
+        if (h < s->step_min) s->step_min = h;
+        if (h > s->step_max) s->step_max = h;
+        for (int b = 0; b < loop->bond_count; b++) {
+            double r = loop->bond_residual[b];
+            s->energy_residual += r * h;
+            s->energy_residual_abs += fabs(r) * h;
+            if (fabs(r) > s->power_residual_max) s->power_residual_max = fabs(r);
+        }
+        if (!all_finite(loop->inputs, loop->input_count)) return RUN_INPUT_NOT_FINITE;
+        if (t >= s->next_record - tiny || t == loop->stop) {
+            if (!record(loop, s, t, h)) return RUN_RECORD_NOT_FINITE;
+            if (loop->interval > 0.0)
+                s->next_record = loop->start + loop->interval *
+                                 (floor((t - loop->start) / loop->interval + 1e-9) + 1.0);
+        }
+    }
+    return s->k == loop->steps_total ? RUN_DONE : RUN_PAUSED;
+}

@@ -1,0 +1,246 @@
+"""The fixed-step Gauss-Seidel run loop in C: the master's loop without Python in every step.
+
+A fixed-step ``gauss_seidel`` run spends most of its master time on the same few FMI calls every
+step. This module hands those calls, in the order :class:`master.simulation.Network` makes them
+(:meth:`~master.simulation.Network.feed_calls`), to ``native_loop.c``, which repeats them, measures the
+power bonds, accumulates the statistics and writes the recorder's rows itself. The numbers are those
+of the Python loop (tests/master/test_native_loop.py compares the two); the scenario option
+``algorithm.native: false`` runs the Python loop instead.
+
+The C file is compiled on first use with the system's C compiler (``$CC``, default ``cc``) into
+``build/``; without a compiler the Python loop runs, with a warning.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import logging
+import math
+import os
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from master import build, simulation
+from master.instance import FmuError, RealPort
+
+if TYPE_CHECKING:
+    from master.scenario import System
+
+log = logging.getLogger("exocosim.native_loop")
+
+SOURCE = Path(__file__).with_name("native_loop.c")
+CFLAGS = ["-std=c11", "-O2", "-fPIC", "-shared", "-D_POSIX_C_SOURCE=199309L"]
+STEPS_PER_CALL = 250  # between returns to Python (progress, Ctrl-C): a few ms of wall time
+
+_OP_GET, _OP_SET, _OP_STEP = 0, 1, 2
+_PAUSED, _DONE, _FMI_FAILED, _INPUT_NOT_FINITE, _RECORD_NOT_FINITE, _RECORD_FULL = range(6)
+
+
+# The structures of native_loop.c.
+class _Port(ctypes.Structure):
+    _fields_ = [("component", ctypes.c_void_p), ("get", ctypes.c_void_p), ("set", ctypes.c_void_p),
+                ("vrs", ctypes.c_void_p), ("n", ctypes.c_size_t), ("buffer", ctypes.c_void_p)]
+
+
+class _Fmu(ctypes.Structure):
+    _fields_ = [("component", ctypes.c_void_p), ("do_step", ctypes.c_void_p)]
+
+
+class _Operation(ctypes.Structure):
+    _fields_ = [("code", ctypes.c_int), ("index", ctypes.c_int)]
+
+
+class _Table(ctypes.Structure):
+    _fields_ = [("times", ctypes.c_void_p), ("values", ctypes.c_void_p), ("rows", ctypes.c_int),
+                ("width", ctypes.c_int), ("hold", ctypes.c_int), ("target", ctypes.c_void_p),
+                ("cursor", ctypes.c_int)]
+
+
+class _Bond(ctypes.Structure):
+    _fields_ = [("force_port", ctypes.c_int), ("velocity_port", ctypes.c_int),
+                ("force_held", ctypes.c_void_p), ("velocity_held", ctypes.c_void_p),
+                ("n", ctypes.c_int)]
+
+
+class _Loop(ctypes.Structure):
+    _fields_ = [("fmus", ctypes.c_void_p), ("ports", ctypes.c_void_p),
+                ("schedule", ctypes.c_void_p), ("schedule_length", ctypes.c_int),
+                ("tables", ctypes.c_void_p), ("table_count", ctypes.c_int),
+                ("bonds", ctypes.c_void_p), ("bond_count", ctypes.c_int),
+                ("bond_residual", ctypes.c_void_p),
+                ("inputs", ctypes.c_void_p), ("input_count", ctypes.c_int),
+                ("record_ports", ctypes.c_void_p), ("record_count", ctypes.c_int),
+                ("rows", ctypes.c_void_p), ("row_width", ctypes.c_int),
+                ("row_capacity", ctypes.c_long), ("fmu_seconds", ctypes.c_void_p),
+                ("start", ctypes.c_double), ("stop", ctypes.c_double), ("step", ctypes.c_double),
+                ("interval", ctypes.c_double), ("steps_total", ctypes.c_long)]
+
+
+class _State(ctypes.Structure):
+    _fields_ = [("k", ctypes.c_long), ("t", ctypes.c_double), ("next_record", ctypes.c_double),
+                ("rows", ctypes.c_long), ("simulated_time", ctypes.c_double),
+                ("energy_residual", ctypes.c_double), ("energy_residual_abs", ctypes.c_double),
+                ("power_residual_max", ctypes.c_double), ("step_min", ctypes.c_double),
+                ("step_max", ctypes.c_double), ("failed_operation", ctypes.c_int),
+                ("fmi_status", ctypes.c_int)]
+
+
+_library: ctypes.CDLL | None = None
+_compile_failed = False
+
+
+def library() -> ctypes.CDLL | None:
+    """native_loop.c compiled (once per version of the source), or None without a C compiler."""
+    global _library, _compile_failed
+    if _library is not None or _compile_failed:
+        return _library
+    digest = hashlib.sha256(SOURCE.read_bytes() + " ".join(CFLAGS).encode()).hexdigest()[:16]
+    path = build.REPO / "build" / f"native_loop-{digest}.so"
+    if not path.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=path.parent) as scratch:
+            made = Path(scratch) / path.name
+            command = [os.environ.get("CC", "cc"), *CFLAGS, f"-I{build.fmi_headers()}",
+                       str(SOURCE), "-o", str(made), "-lm"]
+            try:
+                subprocess.run(command, check=True, capture_output=True, text=True)
+            except (OSError, subprocess.CalledProcessError) as error:
+                detail = getattr(error, "stderr", "") or str(error)
+                log.warning("the native run loop could not be compiled, the Python loop runs "
+                            "instead: %s", detail.strip().splitlines()[-1] if detail.strip() else error)
+                _compile_failed = True
+                return None
+            os.replace(made, path)
+    _library = ctypes.CDLL(str(path))
+    _library.native_run.argtypes = [ctypes.POINTER(_Loop), ctypes.POINTER(_State), ctypes.c_long]
+    _library.native_run.restype = ctypes.c_int
+    return _library
+
+
+def applies(system: "System") -> bool:
+    """Whether a scenario's run can use the native loop: fixed-step ``gauss_seidel``, Real values
+    recorded only, ``algorithm.native`` on, and a C compiler at hand."""
+    a = system.scenario.algorithm
+    return (a.name == "gauss_seidel" and a.adaptive is None and a.native
+            and all(p.variable.type == "Real" for p in system.record) and library() is not None)
+
+
+class _Plan:
+    """The C structures of one run; holds the memory they point into."""
+
+    def __init__(self, system: "System", network: "simulation.Network",
+                 recorder: "simulation.Recorder"):
+        s = system.scenario
+        self.ports: list[RealPort] = []
+        self.operations: list[tuple[int, int]] = []
+        for fmu in system.order:
+            self.operations += [(_OP_GET if kind == "get" else _OP_SET, self._port(port))
+                                for kind, port in network.feed_calls(fmu)]
+            self.operations.append((_OP_STEP, network.names.index(fmu)))
+        bonds = [(self._port(b.force_port), self._port(b.velocity_port), b) for b in network.bonds]
+        record_ports = [self._port(port) for port in recorder.real_ports()]
+        tables = [(np.ascontiguousarray(t.times, dtype=float),
+                   np.ascontiguousarray(t.values, dtype=float), t.interpolation == "hold", target)
+                  for t, target in network.tables]
+        self.tables = tables
+        self.bond_residual = np.zeros(max(1, len(bonds)))
+        self.fmu_seconds = np.zeros(len(network.names))
+        self.c_ports = (_Port * len(self.ports))(*[_Port(*p.addresses()) for p in self.ports])
+        self.c_fmus = (_Fmu * len(network.names))(
+            *[_Fmu(*network.instances[n].step_addresses()) for n in network.names])
+        self.c_schedule = (_Operation * len(self.operations))(
+            *[_Operation(*op) for op in self.operations])
+        self.c_tables = (_Table * max(1, len(tables)))(
+            *[_Table(times.ctypes.data, values.ctypes.data, len(times), values.shape[1], hold,
+                     target.ctypes.data, 0) for times, values, hold, target in tables])
+        self.c_bonds = (_Bond * max(1, len(bonds)))(
+            *[_Bond(force, velocity, b.force_held.ctypes.data, b.velocity_held.ctypes.data,
+                    len(b.force_held)) for force, velocity, b in bonds])
+        self.c_record = (ctypes.c_int * max(1, len(record_ports)))(*record_ports)
+        self.loop = _Loop(
+            ctypes.addressof(self.c_fmus), ctypes.addressof(self.c_ports),
+            ctypes.addressof(self.c_schedule), len(self.operations),
+            ctypes.addressof(self.c_tables), len(tables),
+            ctypes.addressof(self.c_bonds), len(bonds), self.bond_residual.ctypes.data,
+            network.inputs.ctypes.data, len(network.inputs),
+            ctypes.addressof(self.c_record), len(record_ports),
+            0, len(recorder.columns), 0, self.fmu_seconds.ctypes.data,
+            s.start, s.stop, s.step, s.record.interval or 0.0, simulation.steps_total(s))
+        self.network = network
+        self.recorder = recorder
+        self.point_at_rows()
+
+    def _port(self, port: RealPort) -> int:
+        self.ports.append(port)
+        return len(self.ports) - 1
+
+    def point_at_rows(self) -> None:
+        """Tell the loop where the recorder's rows are (again after they grew)."""
+        self.loop.rows = self.recorder.data.ctypes.data
+        self.loop.row_capacity = len(self.recorder.data)
+
+    def fmi_error(self, state: _State) -> FmuError:
+        """The error of the FMI call that failed, as the Python loop would raise it."""
+        if state.failed_operation < 0:
+            return FmuError("master", "fmi2GetReal (power bond)", state.fmi_status, "")
+        code, index = self.operations[state.failed_operation]
+        if code == _OP_STEP:
+            name = self.network.names[index]
+            h = min(self.loop.step, self.loop.stop - state.t)
+            call = f"fmi2DoStep(t={state.t:.9g}, h={h:.3g})"
+        else:
+            name = self.ports[index].instance.name
+            call = "fmi2GetReal" if code == _OP_GET else "fmi2SetReal"
+        instance = self.network.instances[name]
+        return FmuError(name, call, state.fmi_status, instance.messages.last_error.pop(name, ""))
+
+
+def run(system: "System", network: "simulation.Network", recorder: "simulation.Recorder",
+        stats: "simulation.Statistics", progress: "simulation.Progress | None") -> None:
+    """The run loop of :func:`master.simulation.run` for a run where :func:`applies` holds."""
+    lib = library()
+    plan = _Plan(system, network, recorder)
+    s = system.scenario
+    recorder.record(s.start, 0.0, 0, 0.0)
+    state = _State(k=0, t=s.start, next_record=s.start + (s.record.interval or 0.0),
+                   rows=recorder.count, step_min=math.inf)
+    last_report = time.perf_counter()
+    code = _PAUSED
+    try:
+        while code != _DONE:
+            code = lib.native_run(ctypes.byref(plan.loop), ctypes.byref(state),
+                                  state.k + STEPS_PER_CALL)
+            recorder.count = state.rows
+            if code == _RECORD_FULL:
+                recorder.grow()
+                plan.point_at_rows()
+            elif code == _FMI_FAILED:
+                raise plan.fmi_error(state)
+            elif code == _INPUT_NOT_FINITE:
+                raise simulation.SimulationError(
+                    f"{network.non_finite_input()} in the step to t = {state.t:.9g} s: the "
+                    "simulation diverged")
+            elif code == _RECORD_NOT_FINITE:
+                recorder.check_row(recorder.count - 1)
+            if progress is not None and time.perf_counter() - last_report > 0.2:
+                progress(state.t)
+                last_report = time.perf_counter()
+    finally:
+        recorder.count = state.rows
+        for name, seconds in zip(network.names, plan.fmu_seconds):
+            network.step_time[name] += float(seconds)
+        stats.steps = stats.iterations_total = state.k
+        stats.iterations_max = 1 if state.k else 0
+        stats.simulated_time = state.simulated_time
+        stats.energy_residual = state.energy_residual
+        stats.energy_residual_abs = state.energy_residual_abs
+        stats.power_residual_max = state.power_residual_max
+        stats.step_min, stats.step_max = state.step_min, state.step_max
+    if progress is not None:
+        progress(state.t)
