@@ -83,33 +83,32 @@ def median_of(case: dict, runs: int) -> dict:
 
 # ---- accuracy (deterministic: one run each, untimed) -----------------------------------------
 
-def _run(step: float) -> simulation.results.Result:
-    overrides = [ACCURACY_RECORD, f"step={step}"]
-    return simulation.run(scenario.bind(scenario.load(SCENARIO, overrides)))
+def _run(overrides: list[str]) -> simulation.results.Result:
+    return simulation.run(scenario.bind(scenario.load(SCENARIO, [ACCURACY_RECORD, *overrides])))
 
 
-def accuracy(steps: list[float], finest: float) -> dict:
-    """Hand position (max, mm) and joint angle (RMS, deg; all joints, worst joint) deviation of the
-    run at each communication step from the run at ``finest``. An FMU whose internal step is longer
-    than the communication step takes one internal step per communication step, so as the step
-    shrinks the co-simulation converges to the coupled system's solution; the finest run stands
-    for it."""
-    ref = _run(finest)
+def accuracy(cases: dict[str, list[str]], finest: float) -> dict:
+    """Hand position (largest and RMS distance, mm) and joint angle (RMS, deg; all joints, worst
+    joint) deviation of each case (scenario overrides) from the run at the communication step
+    ``finest``. An FMU whose internal step is longer than the communication step takes one
+    internal step per communication step, so as the step shrinks the co-simulation converges to
+    the coupled system's solution; the finest run stands for it."""
+    ref = _run([f"step={finest}"])
     if not ref.completed:
         raise RuntimeError(f"the finest run failed: {ref.message}")
     deviations = {}
-    for h in steps:
-        result = _run(h)
+    for label, overrides in cases.items():
+        result = _run(overrides)
         if not result.completed:
-            deviations[h] = result.message
+            deviations[label] = result.message
             continue
         # Both record at the scenario's recording interval, so their rows are at the same times.
         np.testing.assert_allclose(result.frame["time"], ref.frame["time"], rtol=0, atol=1e-9)
-        hand = result.vector("human.hand_pose")[:, :3] - ref.vector("human.hand_pose")[:, :3]
-        joints = result.vector("human.q_H") - ref.vector("human.q_H")
-        deviations[h] = (1e3 * np.linalg.norm(hand, axis=1).max(),
-                         np.degrees(np.sqrt(np.mean(joints ** 2))),
-                         np.degrees(np.sqrt(np.mean(joints ** 2, axis=0))).max())
+        hand = 1e3 * np.linalg.norm(result.vector("human.hand_pose")[:, :3]
+                                    - ref.vector("human.hand_pose")[:, :3], axis=1)
+        joints = np.degrees(result.vector("human.q_H") - ref.vector("human.q_H"))
+        deviations[label] = (hand.max(), np.sqrt(np.mean(hand ** 2)), np.sqrt(np.mean(joints ** 2)),
+                             np.sqrt(np.mean(joints ** 2, axis=0)).max())
     return deviations
 
 
@@ -160,15 +159,17 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{label}: wall / time in doStep = {m['wall'] / m['fmu']:.2f} "
                   f"(target <= {TARGET_OVERHEAD:g})")
 
-    sweep = [1e-3, 5e-4] if args.quick else [2e-3, 1e-3, 5e-4, 2.5e-4]
+    steps = [1e-3, 5e-4] if args.quick else [2e-3, 1e-3, 5e-4, 2.5e-4]
+    cases = {f"step {h * 1e3:g} ms": [f"step={h}"] for h in steps}
+    cases["step 1 ms, exoskeleton internal 0.125 ms"] = ["exoskeleton.internal_step=0.000125"]
     finest = 2.5e-4 if args.quick else 1.25e-4
-    print(f"\naccuracy against the communication step (internal steps: the scenario's, at most the "
-          f"communication step); deviation from the run at {finest * 1e3:g} ms over the whole "
-          "scenario")
-    print(f"{'step ms':>8} {'hand max mm':>11} {'q RMS deg':>9} {'worst joint':>11}")
-    for step, d in accuracy(sweep, finest).items():
-        print(f"{step * 1e3:8g}  failed: {d}" if isinstance(d, str) else
-              f"{step * 1e3:8g} {d[0]:11.3f} {d[1]:9.3f} {d[2]:11.3f}")
+    print(f"\naccuracy (internal steps: the scenario's, at most the communication step): deviation "
+          f"from the run at a communication step of {finest * 1e3:g} ms over the whole scenario")
+    print(f"{'case':<42} {'hand max mm':>11} {'hand RMS mm':>11} {'q RMS deg':>9} "
+          f"{'worst joint':>11}")
+    for label, d in accuracy(cases, finest).items():
+        print(f"{label:<42} failed: {d}" if isinstance(d, str) else
+              f"{label:<42} {d[0]:11.3f} {d[1]:11.3f} {d[2]:9.3f} {d[3]:11.3f}")
     print(f"(bounds: hand < {HAND_BOUND_MM:g} mm, joints < {JOINT_BOUND_DEG:g} deg RMS)")
 
     print("\ncost against the internal step (human and exoskeleton; communication step = internal)")

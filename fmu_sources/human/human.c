@@ -12,9 +12,9 @@
  * (controller.c) as a state of this FMU, together with the effort ξ = ∫ u dt (eq. 16).
  *
  * The model file resources/human.xml provides: 12 hinge joints in the order of HUMAN_JOINTS,
- * 42 spatial tendons (the muscle elements) whose 5 user numbers are F_max [N], optimal fibre length
+ * 42 spatial tendons (the muscle elements) whose 6 user numbers are F_max [N], optimal fibre length
  * [m], tendon slack length [m], pennation at optimal length [rad], maximum contraction velocity
- * [optimal lengths/s], and the sites hand_grip (H_c), TS, AI, conoid_clavicle, conoid_scapula and
+ * [optimal lengths/s], passive slack length [optimal lengths], and the sites hand_grip (H_c), TS, AI, conoid_clavicle, conoid_scapula and
  * thorax_ellipsoid (size = radii). */
 #include <math.h>
 #include <stdlib.h>
@@ -87,8 +87,8 @@ enum { SITE_TS, SITE_AI, SITE_CONOID_SCAPULA, SITE_CONOID_CLAVICLE };
 /* ---- reading the model file ------------------------------------------------------------------ */
 
 static bool check_joints(const Instance *inst, const mjModel *m) {
-    if (m->nq != NQ || m->nv != NQ || m->ntendon != NM || m->nuser_tendon < 5) {
-        log_error(inst, "human.xml must have %d hinge joints and %d tendons with 5 user numbers "
+    if (m->nq != NQ || m->nv != NQ || m->ntendon != NM || m->nuser_tendon < 6) {
+        log_error(inst, "human.xml must have %d hinge joints and %d tendons with 6 user numbers "
                         "(has nq = %d, ntendon = %d, nuser_tendon = %d)",
                   NQ, NM, m->nq, m->ntendon, (int)m->nuser_tendon);
         return false;
@@ -108,7 +108,8 @@ static bool read_muscles(const Instance *inst, Human *h) {
     for (int i = 0; i < NM; i++) {
         const mjtNum *user = m->tendon_user + i * m->nuser_tendon;
         h->muscle[i] = (MuscleParameters){.f_max = user[0], .l_opt = user[1], .l_slack = user[2],
-                                          .pennation = user[3], .v_max = user[4]};
+                                          .pennation = user[3], .v_max = user[4],
+                                          .passive_slack = user[5]};
         const char *problem = muscle_parameters_problem(&h->muscle[i]);
         if (problem) {
             log_error(inst, "human.xml: tendon %s: %s", mj_id2name(m, mjOBJ_TENDON, i), problem);
@@ -393,7 +394,7 @@ static bool stable(const Instance *inst, Human *h) {
         if (count != h->warnings[w]) {
             h->warnings[w] = count;
             log_error(inst, "the simulation diverged at t = %g s: MuJoCo reports bad %s (reduce "
-                            "internal_step or the controller gains)", d->time, what[w]);
+                            "the communication step, internal_step or the controller gains)", d->time, what[w]);
             return false;
         }
     }
@@ -401,7 +402,8 @@ static bool stable(const Instance *inst, Human *h) {
     for (int j = 0; j < NQ; j++)
         if (fabs(d->qvel[j]) > MAX_JOINT_SPEED) {
             log_error(inst, "the simulation became unstable at t = %g s: |qd_H[%d]| (%s) = %g "
-                            "rad/s exceeds %g rad/s (reduce internal_step or the controller gains)",
+                            "rad/s exceeds %g rad/s (reduce the communication step, internal_step or "
+                            "the controller gains)",
                       d->time, j + 1, HUMAN_JOINTS[j], fabs(d->qvel[j]), MAX_JOINT_SPEED);
             return false;
         }

@@ -17,8 +17,9 @@ static const double GAUSSIANS[3][4] = {
 static const double FV_D1 = -0.318323436899127, FV_D2 = -8.149156043475250,
                     FV_D3 = -0.374121508647863, FV_D4 = 0.885644059915004;
 
-/* Passive force-length (exp(kpe (l - 1) / e0) - 1) / (exp(kpe) - 1) (De Groote et al. 2016). */
-static const double PASSIVE_KPE = 4.0, PASSIVE_E0 = 0.6;
+/* Passive force-length (exp(kpe (x - 1) / e0) - 1) / (exp(kpe) - 1) (De Groote et al. 2016) of
+ * x = l̃ / s, up to PASSIVE_MAX (F_max units), the level of DAS's passive curves beyond 1.6 s. */
+static const double PASSIVE_KPE = 4.0, PASSIVE_E0 = 0.6, PASSIVE_MAX = 2.0;
 
 /* The sum of the Gaussians and its derivative. */
 static double gaussians(double l, double *slope) {
@@ -60,21 +61,29 @@ static double force_velocity(double v, double *slope) {
     return f > 0 ? f : 0;
 }
 
-/* The fit is negative below the optimal length; fibres do not push, so it is cut at zero there. */
-static double passive_force_length(double l, double *slope) {
+/* Where the exponential reaches PASSIVE_MAX, in units of the passive slack length. */
+static double passive_level_stretch(void) {
+    return 1 + PASSIVE_E0 / PASSIVE_KPE * log(PASSIVE_MAX * (exp(PASSIVE_KPE) - 1) + 1);
+}
+
+/* The fit is negative below the slack length; fibres do not push, so it is cut at zero there. */
+static double passive_force_length(double l, double slack, double *slope) {
     const double scale = 1 / (exp(PASSIVE_KPE) - 1);
-    if (l <= 1) {
+    double x = l / slack;
+    if (x <= 1 || x >= passive_level_stretch()) {
         if (slope) *slope = 0;
-        return 0;
+        return x <= 1 ? 0 : PASSIVE_MAX;
     }
-    double e = exp(PASSIVE_KPE * (l - 1) / PASSIVE_E0);
-    if (slope) *slope = PASSIVE_KPE / PASSIVE_E0 * e * scale;
+    double e = exp(PASSIVE_KPE * (x - 1) / PASSIVE_E0);
+    if (slope) *slope = PASSIVE_KPE / PASSIVE_E0 * e * scale / slack;
     return (e - 1) * scale;
 }
 
 double muscle_active_force_length(double l) { return active_force_length(l, NULL); }
 double muscle_force_velocity(double v) { return force_velocity(v, NULL); }
-double muscle_passive_force_length(double l) { return passive_force_length(l, NULL); }
+double muscle_passive_force_length(double l, double slack) {
+    return passive_force_length(l, slack, NULL);
+}
 
 /* Constant-thickness pennation: the fibres' projection on the line of action is
  * x = l_MT - l_slack and their height h = l_opt sin(alpha_opt) is constant, so the fibre length is
@@ -108,7 +117,7 @@ void muscle_evaluate(const MuscleParameters *p, double u, double length, double 
     double l = g.fibre_length / p->l_opt, v = c * velocity / speed_unit;
     double dfL, dfV, dfP;
     double fL = active_force_length(l, &dfL), fV = force_velocity(v, &dfV);
-    double fP = passive_force_length(l, &dfP);
+    double fP = passive_force_length(l, p->passive_slack, &dfP);
     double active = p->f_max * fL * fV * c, passive = p->f_max * fP * c;
     /* dl̃/dl_MT = cos(alpha) / l_opt; dṽ/dl_MT = l̇_MT dcos(alpha) / (v_max l_opt). */
     double dl = c / p->l_opt, dv = velocity * g.dcos_alpha / speed_unit;
@@ -119,16 +128,19 @@ void muscle_evaluate(const MuscleParameters *p, double u, double length, double 
                          .damping = p->f_max * u * fL * dfV * c * c / speed_unit};
 }
 
-/* F_max l_opt times the integral of f_P from 1 to l̃: d(energy)/d(l_MT) = F_max f_P cos(alpha)
- * because d(l̃)/d(l_MT) = cos(alpha) / l_opt. */
+/* F_max l_opt times the integral of f_P from s to l̃: d(energy)/d(l_MT) = F_max f_P cos(alpha)
+ * because d(l̃)/d(l_MT) = cos(alpha) / l_opt. With x = l̃ / s the integral is s times that of the
+ * exponential over x, linear beyond the level. */
 double muscle_passive_energy(const MuscleParameters *p, double length) {
     FibreGeometry g;
     if (!fibre_geometry(p, length, &g)) return 0;
-    double stretch = g.fibre_length / p->l_opt - 1;
-    if (stretch <= 0) return 0;
-    double integral = (PASSIVE_E0 / PASSIVE_KPE) * (exp(PASSIVE_KPE * stretch / PASSIVE_E0) - 1) -
-                      stretch;
-    return p->f_max * p->l_opt * integral / (exp(PASSIVE_KPE) - 1);
+    double x = g.fibre_length / p->l_opt / p->passive_slack, level = passive_level_stretch();
+    if (x <= 1) return 0;
+    double stretch = fmin(x, level) - 1;
+    double integral = ((PASSIVE_E0 / PASSIVE_KPE) * (exp(PASSIVE_KPE * stretch / PASSIVE_E0) - 1) -
+                       stretch) / (exp(PASSIVE_KPE) - 1);
+    if (x > level) integral += PASSIVE_MAX * (x - level);
+    return p->f_max * p->l_opt * p->passive_slack * integral;
 }
 
 const char *muscle_parameters_problem(const MuscleParameters *p) {
@@ -138,5 +150,7 @@ const char *muscle_parameters_problem(const MuscleParameters *p) {
     if (!(p->pennation >= 0 && p->pennation < 0.5 * 3.141592653589793))
         return "pennation must be in [0, pi/2)";
     if (!(p->v_max > 0) || !isfinite(p->v_max)) return "maximum contraction velocity must be > 0";
+    if (!(p->passive_slack > 0) || !isfinite(p->passive_slack))
+        return "passive slack length must be > 0";
     return NULL;
 }

@@ -3,8 +3,12 @@
  *
  * The curves are those of De Groote, Kinney, Rao, Fregly (2016), Ann. Biomed. Eng. 44:2922-2936:
  * active force-length (three Gaussians), force-velocity (inverse sinh), passive force-length
- * (exponential). The tendon is rigid, so the fibre length follows from the musculotendon length;
- * the fibres are pennated with a constant muscle thickness l_opt sin(alpha_opt).
+ * (exponential). The passive curve is stretched, as DAS does it, by each element's passive slack
+ * length s (the fibre length where passive force starts, 1.0-1.6 l_opt in DAS) and stays at
+ * 2 F_max beyond the length where it reaches it, where DAS's passive curves level off too:
+ * f_P(l̃) = min(2, g(l̃ / s)), g De Groote's exponential. The tendon is rigid, so the fibre length
+ * follows from the musculotendon length; the fibres are pennated with a constant muscle thickness
+ * l_opt sin(alpha_opt).
  *
  *   F_M = F_max (u f_L(l̃) f_V(ṽ) + f_P(l̃)) cos(alpha),   Ψ = F_max f_L(l̃) f_V(ṽ) cos(alpha)
  *
@@ -20,6 +24,7 @@ typedef struct {
     double l_slack;   /* tendon slack length [m] */
     double pennation; /* pennation angle at the optimal fibre length [rad] */
     double v_max;     /* maximum contraction velocity [optimal fibre lengths/s] */
+    double passive_slack; /* fibre length where the passive force starts [optimal fibre lengths] */
 } MuscleParameters;
 
 /* The muscle's state of force at one instant. */
@@ -32,10 +37,10 @@ typedef struct {
     double damping;      /* ∂F_M/∂l̇_M at constant u and l_M [N s/m], >= 0 */
 } MuscleState;
 
-/* The normalized curves: f_L(1) = 1, f_V(0) = 1, f_P(l̃ <= 1) = 0. */
+/* The normalized curves: f_L(1) = 1, f_V(0) = 1, f_P(l̃ <= s) = 0, f_P <= 2. */
 double muscle_active_force_length(double fibre_length);
 double muscle_force_velocity(double fibre_speed);
-double muscle_passive_force_length(double fibre_length);
+double muscle_passive_force_length(double fibre_length, double passive_slack);
 
 /* F_M, Ψ and the derivatives of F_M for activation u (clipped to [0, 1]), musculotendon length
  * [m] and velocity [m/s]. Shorter than its tendon slack length, a musculotendon is slack: all 0. */

@@ -27,7 +27,8 @@ MODES = {"activation": 1, "passive": 2, "latent": 3, "joint": 4}
 # ---- the C laws through ctypes ------------------------------------------------------------------
 
 class MuscleParameters(ctypes.Structure):
-    _fields_ = [(n, ctypes.c_double) for n in ("f_max", "l_opt", "l_slack", "pennation", "v_max")]
+    _fields_ = [(n, ctypes.c_double) for n in ("f_max", "l_opt", "l_slack", "pennation", "v_max",
+                                               "passive_slack")]
 
 
 class MuscleState(ctypes.Structure):
@@ -65,10 +66,11 @@ def laws(tmp_path_factory) -> ctypes.CDLL:
                     *map(str, sources), "-o", str(library), "-lm"], check=True)
     lib = ctypes.CDLL(str(library))
     double = ctypes.c_double
-    for name in ("muscle_active_force_length", "muscle_force_velocity",
-                 "muscle_passive_force_length"):
+    for name in ("muscle_active_force_length", "muscle_force_velocity"):
         getattr(lib, name).restype = double
         getattr(lib, name).argtypes = [double]
+    lib.muscle_passive_force_length.restype = double
+    lib.muscle_passive_force_length.argtypes = [double, double]
     lib.muscle_evaluate.argtypes = [ctypes.POINTER(MuscleParameters), double, double, double,
                                     ctypes.POINTER(MuscleState)]
     lib.muscle_passive_energy.restype = double
@@ -85,7 +87,8 @@ def vec3(x) -> ctypes.Array:
 
 
 # A deltoid-like element (DAS3 delt_scap numbers are of this size).
-DELTOID = MuscleParameters(f_max=500.0, l_opt=0.11, l_slack=0.06, pennation=0.3, v_max=10.0)
+DELTOID = MuscleParameters(f_max=500.0, l_opt=0.11, l_slack=0.06, pennation=0.3, v_max=10.0,
+                           passive_slack=1.0)
 
 
 def muscle(lib, p: MuscleParameters, u: float, length: float, velocity: float = 0.0):
@@ -101,7 +104,8 @@ def optimal_length(p: MuscleParameters) -> float:
 
 @pytest.mark.parametrize("pennation", [0.0, 0.2, 0.5])
 def test_isometric_force_at_optimal_length_is_fmax_cos_pennation(laws, pennation):
-    p = MuscleParameters(f_max=800.0, l_opt=0.09, l_slack=0.12, pennation=pennation, v_max=10.0)
+    p = MuscleParameters(f_max=800.0, l_opt=0.09, l_slack=0.12, pennation=pennation, v_max=10.0,
+                         passive_slack=1.0)
     state = muscle(laws, p, 1.0, optimal_length(p))
     assert state.fibre_length == pytest.approx(1.0, abs=1e-12)
     assert state.force == pytest.approx(800.0 * np.cos(pennation), rel=1e-12)
@@ -129,7 +133,28 @@ def test_passive_force_only_beyond_optimal_length_and_growing(laws):
     assert np.all(passive[fibre <= 1.0] == 0)
     assert np.all(np.diff(passive[fibre > 1.0]) > 0)
     # f_P reaches 1 at 1.6 optimal lengths (De Groote et al. 2016: e0 = 0.6).
-    assert laws.muscle_passive_force_length(1.6) == pytest.approx(1.0, rel=1e-12)
+    assert laws.muscle_passive_force_length(1.6, 1.0) == pytest.approx(1.0, rel=1e-12)
+
+
+def test_passive_curve_starts_at_the_passive_slack_length_and_levels_off_at_twice_fmax(laws):
+    """As DAS's passive curves: stretched by the element's passive slack s, flat at 2 F_max."""
+    for slack in (1.0, 1.3, 1.6):
+        fibre = slack * np.linspace(0.5, 3.0, 501)
+        f = np.array([laws.muscle_passive_force_length(x, slack) for x in fibre])
+        assert np.all(f[fibre <= slack] == 0)
+        assert laws.muscle_passive_force_length(1.6 * slack, slack) == pytest.approx(1.0, rel=1e-12)
+        rising = (fibre > slack) & (f < 2.0)
+        assert np.all(np.diff(f[rising]) > 0)
+        # The level: where De Groote's exponential gives 2, 1 + 0.15 ln(2 (e^4 - 1) + 1) = 1.7026 s.
+        level = slack * (1 + 0.6 / 4 * np.log(2 * (np.exp(4) - 1) + 1))
+        assert np.all(f[fibre >= level] == 2.0) and np.all(f <= 2.0)
+        assert laws.muscle_passive_force_length(level * (1 - 1e-9), slack) == pytest.approx(2.0, rel=1e-7)
+    # An element stretched to twice its optimal length (the anconeus at home) is on the level.
+    long = MuscleParameters(f_max=362.0, l_opt=0.0202, l_slack=0.008, pennation=0.26, v_max=10.0,
+                            passive_slack=1.0)
+    s = muscle(laws, long, 0.0, 0.008 + 2.0 * 0.0202)
+    cos_alpha = np.sqrt(1 - (0.0202 * np.sin(0.26) / (s.fibre_length * 0.0202)) ** 2)
+    assert s.force == pytest.approx(2.0 * 362.0 * cos_alpha, rel=1e-9)
 
 
 def test_force_is_nonnegative_finite_and_linear_in_activation(laws):
@@ -137,7 +162,7 @@ def test_force_is_nonnegative_finite_and_linear_in_activation(laws):
     for _ in range(2000):
         p = MuscleParameters(f_max=rng.uniform(0, 2000), l_opt=rng.uniform(0.02, 0.3),
                              l_slack=rng.uniform(0, 0.3), pennation=rng.uniform(0, 1.2),
-                             v_max=rng.uniform(5, 15))
+                             v_max=rng.uniform(5, 15), passive_slack=rng.uniform(1.0, 1.6))
         u, length, velocity = rng.uniform(-0.5, 1.5), rng.uniform(0, 0.8), rng.normal(0, 2)
         s = muscle(laws, p, u, length, velocity)
         assert np.isfinite(s.force) and s.force >= 0 and s.psi >= 0
@@ -146,13 +171,20 @@ def test_force_is_nonnegative_finite_and_linear_in_activation(laws):
         assert s.force == pytest.approx(passive + u_clipped * s.psi, rel=1e-12, abs=1e-12)
 
 
-def test_passive_force_is_the_derivative_of_the_passive_energy(laws):
-    for length in optimal_length(DELTOID) + np.array([0.005, 0.02, 0.05]):
+@pytest.mark.parametrize("slack", [1.0, 1.3])
+def test_passive_force_is_the_derivative_of_the_passive_energy(laws, slack):
+    p = MuscleParameters(**{name: getattr(DELTOID, name) for name, _ in DELTOID._fields_})
+    p.passive_slack = slack
+    h_fibre = p.l_opt * np.sin(p.pennation)
+    # Rising, and on the level (fibres beyond 1.70 s).
+    for fibre in p.l_opt * slack * np.array([1.05, 1.2, 1.5, 1.8, 2.2]):
+        length = p.l_slack + np.sqrt(fibre ** 2 - h_fibre ** 2)
         h = 1e-7
-        energy = [laws.muscle_passive_energy(ctypes.byref(DELTOID), length + sign * h)
+        energy = [laws.muscle_passive_energy(ctypes.byref(p), length + sign * h)
                   for sign in (-1, 1)]
-        assert (energy[1] - energy[0]) / (2 * h) == pytest.approx(
-            muscle(laws, DELTOID, 0.0, length).force, rel=1e-6)
+        force = muscle(laws, p, 0.0, length).force
+        assert force > 0
+        assert (energy[1] - energy[0]) / (2 * h) == pytest.approx(force, rel=1e-6)
 
 
 def test_muscle_stiffness_and_damping_are_the_derivatives_of_the_force(laws):
@@ -161,7 +193,7 @@ def test_muscle_stiffness_and_damping_are_the_derivatives_of_the_force(laws):
     for _ in range(200):
         p = MuscleParameters(f_max=rng.uniform(100, 2000), l_opt=rng.uniform(0.03, 0.2),
                              l_slack=rng.uniform(0.01, 0.2), pennation=rng.uniform(0, 0.5),
-                             v_max=10.0)
+                             v_max=10.0, passive_slack=rng.uniform(1.0, 1.6))
         u = rng.uniform(0, 1)
         length = optimal_length(p) * rng.uniform(0.7, 1.3)
         velocity = rng.uniform(-0.5, 0.5) * p.v_max * p.l_opt
@@ -392,7 +424,7 @@ def test_forces_and_torques_follow_the_muscle_law(human, model, laws):
     assert np.abs(speeds).max() > 0.01
     for i, user in enumerate(model.tendon_user):
         p = MuscleParameters(f_max=user[0] * strength[i], l_opt=user[1], l_slack=user[2],
-                             pennation=user[3], v_max=user[4])
+                             pennation=user[3], v_max=user[4], passive_slack=user[5])
         expected = muscle(laws, p, u[i], lengths[i], speeds[i])
         assert F[i] == pytest.approx(expected.force, rel=1e-12, abs=1e-9)
         assert psi[i] == pytest.approx(expected.psi, rel=1e-12, abs=1e-9)
@@ -544,25 +576,30 @@ def equilibrium(open_fmu, human, model, q, payload: dict | None = None):
 
 
 @pytest.mark.parametrize("payload", [None, DRILL], ids=["empty hand", "drill in the hand"])
-def test_static_optimization_activations_hold_the_arm(open_fmu, human, model, payload):
+def test_static_optimization_activations_hold_the_drilling_posture(open_fmu, human, model, payload):
     """Gravity, the payload's weight and the passive forces are balanced by J_M^T F_M.
 
-    Measured (hanging arm, 1 s): with the drill every joint stays within 0.8 deg; with the empty
-    hand the shoulder and elbow stay within 1 deg, while forearm rotation and wrist, which the
-    least-effort optimum leaves almost without active stiffness against the hand's weight, drift
-    by 29 and 16 deg (an open-loop equilibrium that is not stable). Activations balanced without
-    the drill's weight let the loaded arm move by 30-110 deg."""
-    q, u = equilibrium(open_fmu, human, model, hanging_arm(model), payload)
+    Measured (home posture, 1 s): every joint stays within 0.01 deg, with and without the drill;
+    activations balanced without the drill's weight let the loaded arm move by degrees."""
+    q, u = equilibrium(open_fmu, human, model, model.key_qpos[0].copy(), payload)
     drift = np.degrees(np.abs(hold(human, q, u, 1.0, **(payload or {})) - q).max(axis=0))
+    assert drift.max() < 0.1, drift
     if payload:
-        assert drift.max() < 1.5, drift
-        # The same activations without the payload's weight in the balance let the arm fall.
         u_empty = static_optimum(open_fmu, model, q)
         drift_empty = np.degrees(np.abs(hold(human, q, u_empty, 1.0, **payload) - q).max(axis=0))
-        assert drift_empty[:10].max() > 10 * drift[:10].max()
-    else:
-        assert drift[:10].max() < 2.0, drift
-        assert drift[10:].max() < 45.0, drift
+        assert drift_empty.max() > 1.0 and drift_empty.max() > 30 * drift.max()
+
+
+def test_static_optimization_activations_hold_the_hanging_arm_until_it_tips(open_fmu, human, model):
+    """With the arm hanging the least-effort optimum leaves the shoulder almost without active
+    stiffness: an equilibrium, but not a stable one. Measured: within 0.04 deg for 0.5 s, then the
+    departure grows exponentially (GH 0.3 deg at 0.7 s, 6 deg at 1 s); without activations the arm
+    moves by more than 10 deg within 0.1 s."""
+    q, u = equilibrium(open_fmu, human, model, hanging_arm(model))
+    path = hold(human, q, u, 0.5)
+    assert np.degrees(np.abs(path - q)).max() < 0.1
+    falling = hold(human, q, np.zeros(42), 0.1)
+    assert np.degrees(np.abs(falling - q)).max() > 10.0
 
 
 def test_payload_moves_like_a_body_fixed_in_the_hand(human, model):

@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import importlib.util
 import sys
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import mujoco
@@ -229,11 +230,12 @@ def test_joints_tendons_and_sites(mj):
     assert [model.joint(j).name for j in range(model.njnt)] == JOINTS
     assert all(model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE) and all(model.jnt_limited)
     assert [model.body(b).name for b in range(1, model.nbody)] == list(SEGMENTS)
-    assert model.ntendon == 42 and model.nuser_tendon == 5
+    assert model.ntendon == 42 and model.nuser_tendon == 6
     assert [model.tendon(i).name for i in range(model.ntendon)] == [r["element"] for r in mapping_rows()]
-    fmax, optimal, slack, pennation, vmax = model.tendon_user.T
+    fmax, optimal, slack, pennation, vmax, passive_slack = model.tendon_user.T
     assert np.all(fmax > 0) and np.all(optimal > 0) and np.all(slack > 0) and np.all(vmax == 10)
     assert np.all((pennation >= 0) & (pennation < 0.5))
+    assert set(np.round(passive_slack, 3)) <= {1.0, 1.1, 1.15, 1.2, 1.3, 1.4, 1.5, 1.6}
     for name in ("hand_grip", "TS", "AI", "conoid_clavicle", "conoid_scapula", "thorax_ellipsoid"):
         model.site(name)
     ellipsoid = model.site("thorax_ellipsoid")
@@ -244,6 +246,20 @@ def test_joints_tendons_and_sites(mj):
     np.testing.assert_allclose(ellipsoid.pos, C @ [0.0, -0.1486, 0.0591], atol=1e-12)
     assert model.opt.timestep == 0.0005 and model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     assert not model.geom_contype.any() and not model.geom_conaffinity.any()
+
+
+@needs_osim
+def test_passive_slack_is_where_the_representatives_passive_curve_rises(mj):
+    """DAS stretches one passive force-length curve per element by a passive slack length."""
+    model, _ = mj
+    root = ET.parse(OSIM).getroot()
+    for row, value in zip(mapping_rows(), model.tendon_user[:, 5]):
+        curve = root.find(f".//*[@name='{row['representative']}']"
+                          "//SimmSpline[@name='passive_force_length_curve']")
+        x = [float(v) for v in curve.find("x").text.split()]
+        y = [float(v) for v in curve.find("y").text.split()]
+        start = next(x[i] for i in range(len(y) - 1) if y[i] == 0 and y[i + 1] > 0)
+        assert value == pytest.approx(start, abs=1e-9), row["element"]
 
 
 def test_group_strength_is_kept(mj):
