@@ -90,10 +90,10 @@ def _run(overrides: list[str]) -> simulation.results.Result:
 def accuracy(cases: dict[str, list[str]], finest: float) -> dict:
     """Hand position (largest and RMS distance, mm) and joint angle (RMS, deg; all joints, worst
     joint) deviation of each case (scenario overrides) from the run at the communication step
-    ``finest``. An FMU whose internal step is longer than the communication step takes one
-    internal step per communication step, so as the step shrinks the co-simulation converges to
-    the coupled system's solution; the finest run stands for it."""
-    ref = _run([f"step={finest}"])
+    ``finest`` with the exoskeleton at half of it. An FMU whose internal step is longer than the
+    communication step takes one internal step per communication step, so as the steps shrink the
+    co-simulation converges to the coupled system's solution; the finest run stands for it."""
+    ref = _run([f"step={finest}", f"exoskeleton.internal_step={finest / 2}"])
     if not ref.completed:
         raise RuntimeError(f"the finest run failed: {ref.message}")
     deviations = {}
@@ -161,10 +161,11 @@ def main(argv: list[str] | None = None) -> int:
 
     steps = [1e-3, 5e-4] if args.quick else [2e-3, 1e-3, 5e-4, 2.5e-4]
     cases = {f"step {h * 1e3:g} ms": [f"step={h}"] for h in steps}
-    cases["step 1 ms, exoskeleton internal 0.125 ms"] = ["exoskeleton.internal_step=0.000125"]
+    cases["step 1 ms, exoskeleton internal 0.25 ms"] = ["exoskeleton.internal_step=0.00025"]
     finest = 2.5e-4 if args.quick else 1.25e-4
     print(f"\naccuracy (internal steps: the scenario's, at most the communication step): deviation "
-          f"from the run at a communication step of {finest * 1e3:g} ms over the whole scenario")
+          f"from the run at a communication step of {finest * 1e3:g} ms (exoskeleton "
+          f"{finest * 500:g} ms) over the whole scenario")
     print(f"{'case':<42} {'hand max mm':>11} {'hand RMS mm':>11} {'q RMS deg':>9} "
           f"{'worst joint':>11}")
     for label, d in accuracy(cases, finest).items():

@@ -66,8 +66,7 @@ CONNECTIONS: tuple[Link, ...] = (
     Link("coupling.port_damping", "human.D_Hc"),
     Link("coupling.port_stiffness", "exoskeleton.K_Ec"),
     Link("coupling.port_damping", "exoskeleton.D_Ec"),
-    # Each side predicts its partner within a step from the partner's twist.
-    Link("exoskeleton.handle_twist", "human.v_Ec"),
+    # The exoskeleton predicts the hand within a step from its twist (docs/coupling_and_process.md).
     Link("human.hand_twist", "exoskeleton.v_Hc"),
     Link("process.F_Ee", "exoskeleton.F_Ee"),
 )

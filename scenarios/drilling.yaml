@@ -14,9 +14,8 @@ fmus:
   process: process
   exoskeleton: exoskeleton
 parameters:
-  # 0.25 ms: against the paper's coupling stiffness the exoskeleton's default 1 ms step distorts the
-  # coupled motion (total effort 77.0 / 66.5 / 64.1 / 63.4 s and peak coupling offset
-  # 8.4 / 6.4 / 4.0 / 2.6 mm at 1 / 0.5 / 0.25 / 0.125 ms; docs/exoskeleton.md).
+  # 0.25 ms keeps the hand within 0.9 mm of a run at 16 times finer steps (1 ms: 1.03 mm);
+  # total effort 48.14 / 48.04 / 48.01 / 47.99 s at 1 / 0.5 / 0.25 / 0.125 ms (docs/exoskeleton.md).
   exoskeleton: {mode: gravity_compensation, internal_step: 0.00025}
 stop: 10.0
 step: 1.0e-3

@@ -211,7 +211,7 @@ fmi2Status model_initialize(Instance *inst) {
 
 /* Generalized forces of eq. 1 that MuJoCo does not model itself: tau_m, h'_E's limits and the
  * wrenches at E_c and E_e, from the current (up-to-date) kinematics. */
-static void applied_forces(const Instance *inst, Exoskeleton *x) {
+static void applied_forces(const Instance *inst, Exoskeleton *x, double h) {
     mjData *d = x->mj.d;
     double tau[EXO_DOF];
     motor_torques(inst, x, tau);
@@ -219,7 +219,7 @@ static void applied_forces(const Instance *inst, Exoskeleton *x) {
     mju_copy(d->qfrc_applied, tau, EXO_DOF);
     double F_Ec[6];
     mujoco_port_wrench(&x->mj, &x->handle, inst->v.F_Ec, inst->v.K_Ec, inst->v.D_Ec, inst->v.v_Hc,
-                       F_Ec);
+                       h, F_Ec);
     mujoco_apply_wrench(&x->mj, F_Ec, d->site_xpos + 3 * x->handle_site, x->tool_body);
     mujoco_apply_wrench(&x->mj, inst->v.F_Ee, d->site_xpos + 3 * x->tool_site, x->tool_body);
 }
@@ -227,7 +227,7 @@ static void applied_forces(const Instance *inst, Exoskeleton *x) {
 fmi2Status model_step(Instance *inst, double h) {
     Exoskeleton *x = exo(inst);
     if (inst->step_begins) mujoco_port_begin(&x->mj, &x->handle);
-    applied_forces(inst, x);
+    applied_forces(inst, x, h);
     const double *K[] = {inst->v.K_Ec}, *D[] = {inst->v.D_Ec};
     return mujoco_step_implicit(inst, &x->mj, h, &x->handle, K, D, 1) ? fmi2OK : fmi2Error;
 }

@@ -317,7 +317,7 @@ static void evaluate_plant(const Instance *inst, Human *h, const double u[NM]) {
 }
 
 /* qfrc_applied = J_M^T F + point forces of contact and ligament + wrenches at H_c. */
-static void apply_forces(const Instance *inst, Human *h, const double F[NM]) {
+static void apply_forces(const Instance *inst, Human *h, const double F[NM], double dt) {
     mjData *d = h->mj.d;
     double *qfrc = d->qfrc_applied;
     for (int j = 0; j < NQ; j++) {
@@ -332,7 +332,10 @@ static void apply_forces(const Instance *inst, Human *h, const double F[NM]) {
             for (int a = 0; a < 3; a++)
                 qfrc[j] += sign[k] * h->site_jac[k][a][j] * point_force[k][a];
     double wrench[6];
-    mujoco_port_wrench(&h->mj, &h->hand, inst->v.F_Hc, inst->v.K_Hc, inst->v.D_Hc, inst->v.v_Ec,
+    /* The handle is held at its pose of the communication point: the human steps first, and
+     * predicting the handle from the human's side too makes the two predictions feed each
+     * other and diverge. */
+    mujoco_port_wrench(&h->mj, &h->hand, inst->v.F_Hc, inst->v.K_Hc, inst->v.D_Hc, NULL, dt,
                        wrench);
     for (int a = 0; a < 6; a++) wrench[a] += inst->v.F_hand[a];
     mujoco_apply_wrench(&h->mj, wrench, d->site_xpos + 3 * h->hand_site, h->hand_body);
@@ -593,7 +596,7 @@ fmi2Status model_step(Instance *inst, double dt) {
     }
     for (int i = 0; i < NM; i++)
         F[i] = controlled(inst) ? h->activation.force[i] : h->muscle_state[i].force;
-    apply_forces(inst, h, F);
+    apply_forces(inst, h, F, dt);
     if (add_implicit_force(inst, h, dt) != fmi2OK) return fmi2Error;
     double qvel_old[NQ];
     mju_copy(qvel_old, d->qvel, NQ);

@@ -178,12 +178,6 @@ variables:
     start: [0, 0, 0, 0, 0, 0]
     unit: "1"
     description: wrench on the hand from the coupling (force N, moment N m about H_c; world frame)
-  - name: v_Ec
-    causality: input
-    start: [0, 0, 0, 0, 0, 0]
-    unit: "1"
-    description: >-
-      twist of the handle E_c (from the exoskeleton's handle_twist; linear m/s, angular rad/s, world): within a communication step the coupling's partner is predicted to move on at it
   - name: K_Hc
     causality: input
     start: [0, 0, 0, 0, 0, 0]

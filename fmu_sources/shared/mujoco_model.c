@@ -91,11 +91,11 @@ static void port_displacement(const MujocoModel *mj, const MujocoPort *port, dou
 
 void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const double F_in[6],
                         const double K[6], const double D[6], const double partner_twist[6],
-                        double F[6]) {
-    double dx[6], twist[6], elapsed = mj->d->time - port->t0;
+                        double h, double F[6]) {
+    double dx[6], twist[6], ahead = mj->d->time + h - port->t0;
     port_displacement(mj, port, dx);
     if (partner_twist)
-        for (int i = 0; i < 6; i++) dx[i] -= partner_twist[i] * elapsed;
+        for (int i = 0; i < 6; i++) dx[i] -= partner_twist[i] * ahead;
     mujoco_site_twist(mj, port->site, twist);
     for (int i = 0; i < 6; i++) F[i] = F_in[i] - K[i] * dx[i] - D[i] * (twist[i] - port->twist0[i]);
 }

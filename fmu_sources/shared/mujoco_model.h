@@ -43,7 +43,10 @@ void mujoco_site_twist(const MujocoModel *mj, int site, double twist[6]);
  * port_damping) and v_p the partner's twist at the communication point t0, so the partner is
  * predicted to move on at that twist (without it the step's lag of the partner alone gives
  * k_r * omega * h: 80 N m for the paper's k_r at 0.5 rad/s and 1 ms). The change of F within each
- * internal step is integrated with implicit Euler.
+ * internal step is integrated with implicit Euler, so F is taken at the end of the internal step:
+ * its own motion through the implicit solve, the partner's predicted motion explicitly, both at
+ * t + h (a partner taken at t instead lags by h in every internal step, an error of k_r v_p h that
+ * made the drilling results depend on the internal step to first order).
  * The wrench at each communication point is still exactly the coupling FMU's; with K = D = 0 the
  * port is the plain explicit input. */
 typedef struct {
@@ -58,10 +61,12 @@ typedef struct {
  * needs positions and velocities computed). */
 void mujoco_port_begin(const MujocoModel *mj, MujocoPort *port);
 
-/* The wrench to apply now: F_in - K (dx - v_p (t - t0)) - D dv (partner_twist v_p may be NULL). */
+/* The wrench to apply in the internal step of length h starting now, with the partner predicted
+ * to its pose at the step's end: F_in - K (dx - v_p (t + h - t0)) - D dv (partner_twist v_p may be
+ * NULL: the partner is then held at its pose of the communication point). */
 void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const double F_in[6],
                         const double K[6], const double D[6], const double partner_twist[6],
-                        double F[6]);
+                        double h, double F[6]);
 
 /* One semi-implicit Euler step of length h in which joint damping and the ports' K and D act
  * implicitly. Before: positions and velocities computed for the current state (mj_step1) and

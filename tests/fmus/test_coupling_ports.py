@@ -67,12 +67,14 @@ def test_the_human_hand_held_at_the_paper_stiffness(open_fmu, implicit):
     assert np.ptp(offsets[-50:]) < 2e-5
 
 
-def test_predicting_the_partner_reduces_the_lag_of_a_step(open_fmu):
+@pytest.mark.parametrize("internal_step", [1e-3, 2.5e-4])
+def test_the_predicted_partner_is_followed_exactly(open_fmu, internal_step):
     """The anchor turns steadily about the exoskeleton's forearm axis (q6, back-drivable), a motion
     the handle can follow freely. Held over each 1 ms communication step, the anchor runs ahead by
     omega h, which the paper's k_r turns into k_r omega h = 33 N m at every communication point.
-    Predicted from its twist at the start of each internal step (0.25 ms: four per communication
-    step), the anchor lags by less: the moment falls to about a third."""
+    Predicted from its twist to the end of each internal step, the anchor is where the handle is:
+    the coupling's moment is just what drives q6 against its viscous friction, d omega, at any
+    internal step."""
     import mujoco
     from scipy.spatial.transform import Rotation
 
@@ -82,7 +84,7 @@ def test_predicting_the_partner_reduces_the_lag_of_a_step(open_fmu):
     moments = {}
     for predict in (False, True):
         exo = open_fmu("exoskeleton")
-        exo["internal_step"] = 0.00025
+        exo["internal_step"] = internal_step
         exo.initialize()
         coupling = open_fmu("coupling").initialize()
         model = mujoco.MjModel.from_xml_path(
@@ -107,4 +109,5 @@ def test_predicting_the_partner_reduces_the_lag_of_a_step(open_fmu):
             seen.append(abs(coupling["F_Hc"][3:] @ axis))
         moments[predict] = np.mean(seen[steps // 2:])
     assert moments[False] > 20.0, moments
-    assert moments[True] < 0.5 * moments[False], moments
+    assert moments[True] == pytest.approx(model.dof_damping[model.joint("q6").dofadr[0]] * omega,
+                                          rel=0.01), moments
