@@ -161,7 +161,7 @@ def main(argv: list[str] | None = None) -> int:
 
     steps = [1e-3, 5e-4] if args.quick else [2e-3, 1e-3, 5e-4, 2.5e-4]
     cases = {f"step {h * 1e3:g} ms": [f"step={h}"] for h in steps}
-    cases["step 1 ms, exoskeleton internal 0.25 ms"] = ["exoskeleton.internal_step=0.00025"]
+    cases["step 1 ms, exoskeleton internal 1 ms"] = ["exoskeleton.internal_step=0.001"]
     finest = 2.5e-4 if args.quick else 1.25e-4
     print(f"\naccuracy (internal steps: the scenario's, at most the communication step): deviation "
           f"from the run at a communication step of {finest * 1e3:g} ms (exoskeleton "
