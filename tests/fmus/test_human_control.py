@@ -63,7 +63,7 @@ def run_latent_motion(fmu, duration: float = 2.0, h: float = 0.002,
 
 
 def test_joint_mode_holds_the_home_posture_under_gravity(human, model):
-    """Measured after 0.5 s: 0.45 deg at AC_y, below 0.15 deg elsewhere (the proportional law
+    """Measured after 0.5 s: 0.42 deg at AC_y, below 0.15 deg elsewhere (the proportional law
     needs an error to carry the arm's weight)."""
     home = model.key_qpos[0]
     fmu = human(mode=MODES["joint"], q_H0=home, q_Hd=home)
