@@ -83,9 +83,9 @@ def test_joint_mode_holds_the_home_posture_under_gravity(human, model):
 def test_latent_step_and_ramp_are_tracked(human, model):
     """A 0.1 rad step in q_L,1 at 0.5 s and a 0.2 rad ramp in q_L,2 over 1-1.5 s.
 
-    Measured: the step reaches 90 % in 30 ms and settles within 2.5 mrad, the ramp lags by
-    0.25 mrad; q_H - q_bar stays out of span(W) by 0.009 rad while holding and tracking (the
-    step itself throws it to 0.25 rad for a moment)."""
+    Measured: the step reaches 90 % in 32 ms and settles within 0.1 mrad, the ramp lags by at
+    most 0.95 mrad; q_H - q_bar stays out of span(W) by 0.009 rad while holding and tracking (the
+    step itself throws it to 0.24 rad for a moment)."""
     fmu, h = latent(human, model), 0.002
     home = model.key_qpos[0]
     projector = np.eye(12) - W2 @ W2.T
