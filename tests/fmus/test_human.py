@@ -456,7 +456,7 @@ def test_passive_arm_conserves_energy(human, model):
     """u = 0, no damping: gravity, passive fibres, scapulothoracic contact and conoid ligament are
     conservative, so the mechanical energy changes only by the work of the soft joint limits (the
     collapsing shoulder girdle lands on them). What is left is the integrator's error (the
-    linearly implicit step dissipates a little: 0.8 J of 4 J at 0.5 ms), which shrinks in
+    linearly implicit step dissipates a little: 0.4 J of 3.2 J at 0.5 ms), which shrinks in
     proportion to the step; a force that is not the gradient of its energy would leave a
     residual that does not."""
     deviations = []
@@ -642,7 +642,7 @@ def test_payload_moves_like_a_body_fixed_in_the_hand(human, model):
 
 def test_scapula_stays_on_the_thorax_when_the_arm_drops(human, model):
     """The unsupported arm (u = 0) falls from the home posture and the shoulder girdle lands on
-    the thorax: TS and AI sink in by less than 5 mm (k = 20 kN/m; measured 4.1 mm)."""
+    the thorax: TS and AI sink in by less than 5 mm (k = 20 kN/m; measured 2.2 mm)."""
     fmu = human(mode=MODES["passive"], q_H0=model.key_qpos[0])
     depths = []
     for _ in range(500):
