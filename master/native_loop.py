@@ -96,31 +96,37 @@ _compile_failed = False
 
 
 def library() -> ctypes.CDLL | None:
-    """native_loop.c compiled (once per version of the source), or None without a C compiler."""
+    """native_loop.c compiled (once per version of the source), or None if it cannot be (no C
+    compiler, no writable build folder): the Python loop then runs, with a warning."""
     global _library, _compile_failed
     if _library is not None or _compile_failed:
         return _library
     digest = hashlib.sha256(SOURCE.read_bytes() + " ".join(CFLAGS).encode()).hexdigest()[:16]
     path = build.REPO / "build" / f"native_loop-{digest}.so"
-    if not path.exists():
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory(dir=path.parent) as scratch:
-            made = Path(scratch) / path.name
-            command = [os.environ.get("CC", "cc"), *CFLAGS, f"-I{build.fmi_headers()}",
-                       str(SOURCE), "-o", str(made), "-lm"]
-            try:
-                subprocess.run(command, check=True, capture_output=True, text=True)
-            except (OSError, subprocess.CalledProcessError) as error:
-                detail = getattr(error, "stderr", "") or str(error)
-                log.warning("the native run loop could not be compiled, the Python loop runs "
-                            "instead: %s", detail.strip().splitlines()[-1] if detail.strip() else error)
-                _compile_failed = True
-                return None
-            os.replace(made, path)
+    try:
+        if not path.exists():
+            _compile(path)
+    except (OSError, subprocess.CalledProcessError) as error:
+        detail = (getattr(error, "stderr", "") or str(error)).strip()
+        log.warning("the native run loop could not be compiled, the Python loop runs instead: %s",
+                    detail.splitlines()[-1] if detail else type(error).__name__)
+        _compile_failed = True
+        return None
     _library = ctypes.CDLL(str(path))
     _library.native_run.argtypes = [ctypes.POINTER(_Loop), ctypes.POINTER(_State), ctypes.c_long]
     _library.native_run.restype = ctypes.c_int
     return _library
+
+
+def _compile(path: Path) -> None:
+    """Compile native_loop.c into path (atomically: a concurrent run never loads half a file)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=path.parent) as scratch:
+        made = Path(scratch) / path.name
+        command = [os.environ.get("CC", "cc"), *CFLAGS, f"-I{build.fmi_headers()}", str(SOURCE),
+                   "-o", str(made), "-lm"]
+        subprocess.run(command, check=True, capture_output=True, text=True)
+        os.replace(made, path)
 
 
 def applies(system: "System") -> bool:

@@ -100,3 +100,15 @@ def test_the_python_loop_runs_what_the_c_loop_does_not(write_scenario):
     assert not applies(["algorithm.name=jacobi"])
     assert not applies(["algorithm.name=iterative"])
     assert not applies(["algorithm.adaptive={min_step: 1e-4, max_step: 1e-2}"])
+
+
+def test_without_a_c_compiler_the_python_loop_runs(write_scenario, monkeypatch, caplog):
+    monkeypatch.setattr(native_loop, "_library", None)
+    monkeypatch.setattr(native_loop, "_compile_failed", False)
+    monkeypatch.setattr(native_loop, "CFLAGS", [*native_loop.CFLAGS, "-DVERSION_NOT_BUILT_YET"])
+    monkeypatch.setenv("CC", "no-such-compiler")
+    system = scenario.bind(scenario.load(write_scenario(two_mass(algorithm={"name": "gauss_seidel"}))))
+    with caplog.at_level("WARNING", logger="exocosim.native_loop"):
+        result = simulation.run(system)
+    assert result.completed and result.statistics["loop"] == "python"
+    assert "could not be compiled" in caplog.text
