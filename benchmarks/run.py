@@ -17,9 +17,11 @@ import resource
 import statistics
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -55,6 +57,8 @@ def measure(case: dict) -> dict:
                                    case["stop"])
         return {"wall": wall, "fmu": wall, "simulated": case["stop"],
                 "steps": round(case["stop"] / case["step"]), "peak": _peak_mib()}
+    if case["kind"] == "alone":
+        return _alone_in_the_c_loop(case)
     overrides = [f"stop={case['stop']}", f"step={case['step']}", *_internal(case.get("internal")),
                  f"algorithm.native={'true' if case.get('native', True) else 'false'}"]
     result = simulation.run(scenario.bind(scenario.load(SCENARIO, overrides)))
@@ -63,6 +67,22 @@ def measure(case: dict) -> dict:
     s = result.statistics
     return {"wall": s["wall_time"], "fmu": sum(s["fmu_time"].values()),
             "simulated": s["simulated_time"], "steps": s["steps"], "peak": _peak_mib()}
+
+
+def _alone_in_the_c_loop(case: dict) -> dict:
+    """One FMU as the only member of a scenario, stepped by the master's C loop: the time in its
+    doStep without FMPy's per-call Python (what the FMU itself costs)."""
+    fmu = build.ensure_built([case["name"]])[case["name"]]
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "alone.yaml"
+        path.write_text(yaml.safe_dump({"fmus": {case["name"]: str(fmu)}, "stop": case["stop"],
+                                        "step": case["step"], "record": {"interval": case["stop"]}}))
+        result = simulation.run(scenario.bind(scenario.load(path)))
+    if not result.completed:
+        return {"failed": result.message}
+    in_do_step = sum(result.statistics["fmu_time"].values())
+    return {"wall": in_do_step, "fmu": in_do_step, "simulated": case["stop"],
+            "steps": result.statistics["steps"], "peak": _peak_mib()}
 
 
 def median_of(case: dict, runs: int) -> dict:
@@ -146,9 +166,11 @@ def main(argv: list[str] | None = None) -> int:
           "(the master's own work incl. loading and initializing the FMUs)\n")
     print(HEADER)
     for name in ("human", "exoskeleton", "coupling", "process"):
-        m = median_of({"kind": "fmu", "name": name, "step": h, "stop": 2.0}, args.runs)
         goal = fmus_alone.TARGETS.get(name, fmus_alone.DEFAULT_TARGET)
-        print(_row(f"{name} alone", m, f">= {goal:g}x"))
+        m = median_of({"kind": "fmu", "name": name, "step": h, "stop": 2.0}, args.runs)
+        print(_row(f"{name} alone (FMPy)", m, f">= {goal:g}x"))
+        m = median_of({"kind": "alone", "name": name, "step": h, "stop": 2.0}, args.runs)
+        print(_row(f"{name} alone (C loop)", m, f">= {goal:g}x"))
     native = median_of({"kind": "cosim", "step": h, "stop": stop}, args.runs)
     python = median_of({"kind": "cosim", "step": h, "stop": stop, "native": False}, args.runs)
     print(_row("scenario, master C loop", native,
