@@ -1,6 +1,6 @@
 """The performance table: each FMU alone, the paper scenario run by the master with its C loop and
 with its Python loop, the cost against communication step, internal step and simulated duration, and
-the accuracy of the co-simulation against a run at a four times finer step (docs/performance.md
+the accuracy of the co-simulation against a run at eight times finer steps (docs/performance.md
 explains every column).
 
     python benchmarks/run.py [--runs 3] [--quick]
@@ -51,7 +51,8 @@ def _internal(step: float | None) -> list[str]:
 
 
 def measure(case: dict) -> dict:
-    """Time one case: ``fmu`` (one FMU alone) or ``cosim`` (the master; ``native``: its C loop)."""
+    """Time one case: ``fmu`` (one FMU alone through FMPy), ``alone`` (one FMU in the master's C
+    loop) or ``cosim`` (the paper scenario; ``native``: the master's C loop, else its Python loop)."""
     if case["kind"] == "fmu":
         wall = fmus_alone.time_fmu(build.ensure_built([case["name"]])[case["name"]], case["step"],
                                    case["stop"])

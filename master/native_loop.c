@@ -45,11 +45,10 @@ typedef struct {
     int cursor;           /* rows up to here have times <= the last time asked for */
 } Table;
 
-/* A power bond as master.simulation._BondMeter: the coupling's force and the side's velocity are
- * read after the step, the held values are the inputs the other side stepped with. */
+/* A power bond as master.simulation._BondMeter: the coupling's force and the side's velocity,
+ * read by the schedule after the steps, and the held values the other side stepped with. */
 typedef struct {
-    int force_port, velocity_port; /* indices into ports */
-    const double *force_held, *velocity_held;
+    const double *force_out, *velocity_out, *force_held, *velocity_held;
     int n;
 } Bond;
 
@@ -84,7 +83,7 @@ typedef struct {
     long rows;                    /* rows recorded */
     double simulated_time, energy_residual, energy_residual_abs, power_residual_max;
     double step_min, step_max;
-    int failed_operation;         /* schedule index of a failed FMI call */
+    int failed_code, failed_index; /* the FMI call that failed: OP_ code and its port or FMU */
     int fmi_status;
 } State;
 
@@ -124,7 +123,15 @@ static int all_finite(const double *values, long n) {
     return 1;
 }
 
-/* One Gauss-Seidel step from t over h: the schedule, then the bonds. */
+static int failed(State *s, int code, int index, fmi2Status status) {
+    s->failed_code = code;
+    s->failed_index = index;
+    s->fmi_status = (int)status;
+    return 0;
+}
+
+/* One Gauss-Seidel step from t over h: the schedule (ending with the bonds' reads), then the
+ * bonds' power residuals. */
 static int step(const Loop *loop, State *s, double t, double h) {
     for (int i = 0; i < loop->table_count; i++) apply_table(&loop->tables[i], t);
     for (int i = 0; i < loop->schedule_length; i++) {
@@ -140,32 +147,17 @@ static int step(const Loop *loop, State *s, double t, double h) {
             status = op.code == OP_GET ? p->get(p->component, p->vrs, p->n, p->buffer)
                                        : p->set(p->component, p->vrs, p->n, p->buffer);
         }
-        if (status > fmi2Warning) {
-            s->failed_operation = i;
-            s->fmi_status = (int)status;
-            return 0;
-        }
+        if (status > fmi2Warning) return failed(s, op.code, op.index, status);
     }
     for (int b = 0; b < loop->bond_count; b++) {
         const Bond *bond = &loop->bonds[b];
-        const Port *force = &loop->ports[bond->force_port];
-        const Port *velocity = &loop->ports[bond->velocity_port];
-        int failed = force->get(force->component, force->vrs, force->n, force->buffer) > fmi2Warning
-                  || velocity->get(velocity->component, velocity->vrs, velocity->n,
-                                   velocity->buffer) > fmi2Warning;
-        if (failed) {
-            s->failed_operation = -1;
-            s->fmi_status = fmi2Error;
-            return 0;
-        }
-        double coupling = dot(force->buffer, bond->velocity_held, bond->n);
-        double side = dot(bond->force_held, velocity->buffer, bond->n);
-        loop->bond_residual[b] = coupling - side;
+        loop->bond_residual[b] = dot(bond->force_out, bond->velocity_held, bond->n) -
+                                 dot(bond->force_held, bond->velocity_out, bond->n);
     }
     return 1;
 }
 
-/* One row, as master.simulation.Recorder.record; 0 if a recorded value is not finite. */
+/* One row, as master.simulation.Recorder.record: RUN_FMI_FAILED, RUN_RECORD_NOT_FINITE or 0. */
 static int record(const Loop *loop, State *s, double t, double h) {
     double *row = loop->rows + (size_t)s->rows * loop->row_width;
     double *out = row;
@@ -177,11 +169,15 @@ static int record(const Loop *loop, State *s, double t, double h) {
     double *values = out;
     for (int r = 0; r < loop->record_count; r++) {
         const Port *p = &loop->ports[loop->record_ports[r]];
-        p->get(p->component, p->vrs, p->n, out);
+        fmi2Status status = p->get(p->component, p->vrs, p->n, out);
+        if (status > fmi2Warning) {
+            failed(s, OP_GET, loop->record_ports[r], status);
+            return RUN_FMI_FAILED;
+        }
         out += p->n;
     }
     s->rows++;
-    return all_finite(values, out - values);
+    return all_finite(values, out - values) ? 0 : RUN_RECORD_NOT_FINITE;
 }
 
 /* Steps until `until` steps are done (or the run ends or needs Python); returns a RUN_ code. */
@@ -209,7 +205,8 @@ int native_run(const Loop *loop, State *s, long until) {
         }
         if (!all_finite(loop->inputs, loop->input_count)) return RUN_INPUT_NOT_FINITE;
         if (t >= s->next_record - tiny || t == loop->stop) {
-            if (!record(loop, s, t, h)) return RUN_RECORD_NOT_FINITE;
+            int problem = record(loop, s, t, h);
+            if (problem) return problem;
             if (loop->interval > 0.0)
                 s->next_record = loop->start + loop->interval *
                                  (floor((t - loop->start) / loop->interval + 1e-9) + 1.0);

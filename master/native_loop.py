@@ -63,7 +63,7 @@ class _Table(ctypes.Structure):
 
 
 class _Bond(ctypes.Structure):
-    _fields_ = [("force_port", ctypes.c_int), ("velocity_port", ctypes.c_int),
+    _fields_ = [("force_out", ctypes.c_void_p), ("velocity_out", ctypes.c_void_p),
                 ("force_held", ctypes.c_void_p), ("velocity_held", ctypes.c_void_p),
                 ("n", ctypes.c_int)]
 
@@ -87,8 +87,8 @@ class _State(ctypes.Structure):
                 ("rows", ctypes.c_long), ("simulated_time", ctypes.c_double),
                 ("energy_residual", ctypes.c_double), ("energy_residual_abs", ctypes.c_double),
                 ("power_residual_max", ctypes.c_double), ("step_min", ctypes.c_double),
-                ("step_max", ctypes.c_double), ("failed_operation", ctypes.c_int),
-                ("fmi_status", ctypes.c_int)]
+                ("step_max", ctypes.c_double), ("failed_code", ctypes.c_int),
+                ("failed_index", ctypes.c_int), ("fmi_status", ctypes.c_int)]
 
 
 _library: ctypes.CDLL | None = None
@@ -149,13 +149,15 @@ class _Plan:
             self.operations += [(_OP_GET if kind == "get" else _OP_SET, self._port(port))
                                 for kind, port in network.feed_calls(fmu)]
             self.operations.append((_OP_STEP, network.names.index(fmu)))
-        bonds = [(self._port(b.force_port), self._port(b.velocity_port), b) for b in network.bonds]
+        for bond in network.bonds:  # as _BondMeter.measure: both outputs after the steps
+            self.operations += [(_OP_GET, self._port(bond.force_port)),
+                                (_OP_GET, self._port(bond.velocity_port))]
         record_ports = [self._port(port) for port in recorder.real_ports()]
         tables = [(np.ascontiguousarray(t.times, dtype=float),
                    np.ascontiguousarray(t.values, dtype=float), t.interpolation == "hold", target)
                   for t, target in network.tables]
         self.tables = tables
-        self.bond_residual = np.zeros(max(1, len(bonds)))
+        self.bond_residual = np.zeros(max(1, len(network.bonds)))
         self.fmu_seconds = np.zeros(len(network.names))
         self.c_ports = (_Port * len(self.ports))(*[_Port(*p.addresses()) for p in self.ports])
         self.c_fmus = (_Fmu * len(network.names))(
@@ -165,15 +167,15 @@ class _Plan:
         self.c_tables = (_Table * max(1, len(tables)))(
             *[_Table(times.ctypes.data, values.ctypes.data, len(times), values.shape[1], hold,
                      target.ctypes.data, 0) for times, values, hold, target in tables])
-        self.c_bonds = (_Bond * max(1, len(bonds)))(
-            *[_Bond(force, velocity, b.force_held.ctypes.data, b.velocity_held.ctypes.data,
-                    len(b.force_held)) for force, velocity, b in bonds])
+        self.c_bonds = (_Bond * max(1, len(network.bonds)))(
+            *[_Bond(b.force_out.ctypes.data, b.velocity_out.ctypes.data, b.force_held.ctypes.data,
+                    b.velocity_held.ctypes.data, len(b.force_held)) for b in network.bonds])
         self.c_record = (ctypes.c_int * max(1, len(record_ports)))(*record_ports)
         self.loop = _Loop(
             ctypes.addressof(self.c_fmus), ctypes.addressof(self.c_ports),
             ctypes.addressof(self.c_schedule), len(self.operations),
             ctypes.addressof(self.c_tables), len(tables),
-            ctypes.addressof(self.c_bonds), len(bonds), self.bond_residual.ctypes.data,
+            ctypes.addressof(self.c_bonds), len(network.bonds), self.bond_residual.ctypes.data,
             network.inputs.ctypes.data, len(network.inputs),
             ctypes.addressof(self.c_record), len(record_ports),
             0, len(recorder.columns), 0, self.fmu_seconds.ctypes.data,
@@ -193,9 +195,7 @@ class _Plan:
 
     def fmi_error(self, state: _State) -> FmuError:
         """The error of the FMI call that failed, as the Python loop would raise it."""
-        if state.failed_operation < 0:
-            return FmuError("master", "fmi2GetReal (power bond)", state.fmi_status, "")
-        code, index = self.operations[state.failed_operation]
+        code, index = state.failed_code, state.failed_index
         if code == _OP_STEP:
             name = self.network.names[index]
             h = min(self.loop.step, self.loop.stop - state.t)
@@ -203,8 +203,7 @@ class _Plan:
         else:
             name = self.ports[index].instance.name
             call = "fmi2GetReal" if code == _OP_GET else "fmi2SetReal"
-        instance = self.network.instances[name]
-        return FmuError(name, call, state.fmi_status, instance.messages.last_error.pop(name, ""))
+        return FmuError(name, call, state.fmi_status, self.network.instances[name]._last_error())
 
 
 def run(system: "System", network: "simulation.Network", recorder: "simulation.Recorder",

@@ -14,8 +14,8 @@
  * The model file resources/human.xml provides: 12 hinge joints in the order of HUMAN_JOINTS,
  * 42 spatial tendons (the muscle elements) whose 6 user numbers are F_max [N], optimal fibre length
  * [m], tendon slack length [m], pennation at optimal length [rad], maximum contraction velocity
- * [optimal lengths/s], passive slack length [optimal lengths], and the sites hand_grip (H_c), TS, AI, conoid_clavicle, conoid_scapula and
- * thorax_ellipsoid (size = radii). */
+ * [optimal lengths/s], passive slack length [optimal lengths], and the sites hand_grip (H_c), TS,
+ * AI, conoid_clavicle, conoid_scapula and thorax_ellipsoid (size = radii). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -317,7 +317,7 @@ static void evaluate_plant(const Instance *inst, Human *h, const double u[NM]) {
 }
 
 /* qfrc_applied = J_M^T F + point forces of contact and ligament + wrenches at H_c. */
-static void apply_forces(const Instance *inst, Human *h, const double F[NM], double dt) {
+static void apply_forces(const Instance *inst, Human *h, const double F[NM]) {
     mjData *d = h->mj.d;
     double *qfrc = d->qfrc_applied;
     for (int j = 0; j < NQ; j++) {
@@ -332,10 +332,10 @@ static void apply_forces(const Instance *inst, Human *h, const double F[NM], dou
             for (int a = 0; a < 3; a++)
                 qfrc[j] += sign[k] * h->site_jac[k][a][j] * point_force[k][a];
     double wrench[6];
-    /* The handle is held at its pose of the communication point: the human steps first, and
-     * predicting the handle from the human's side too makes the two predictions feed each
-     * other and diverge. */
-    mujoco_port_wrench(&h->mj, &h->hand, inst->v.F_Hc, inst->v.K_Hc, inst->v.D_Hc, NULL, dt,
+    /* The handle is held at its pose of the communication point (no partner twist, so the step
+     * length does not enter): the human steps first, and predicting the handle from the human's
+     * side too makes the two predictions feed each other and diverge. */
+    mujoco_port_wrench(&h->mj, &h->hand, inst->v.F_Hc, inst->v.K_Hc, inst->v.D_Hc, NULL, 0.0,
                        wrench);
     for (int a = 0; a < 6; a++) wrench[a] += inst->v.F_hand[a];
     mujoco_apply_wrench(&h->mj, wrench, d->site_xpos + 3 * h->hand_site, h->hand_body);
@@ -397,7 +397,8 @@ static bool stable(const Instance *inst, Human *h) {
         if (count != h->warnings[w]) {
             h->warnings[w] = count;
             log_error(inst, "the simulation diverged at t = %g s: MuJoCo reports bad %s (reduce "
-                            "the communication step, internal_step or the controller gains)", d->time, what[w]);
+                            "the communication step, internal_step or the controller gains)",
+                      d->time, what[w]);
             return false;
         }
     }
@@ -596,7 +597,7 @@ fmi2Status model_step(Instance *inst, double dt) {
     }
     for (int i = 0; i < NM; i++)
         F[i] = controlled(inst) ? h->activation.force[i] : h->muscle_state[i].force;
-    apply_forces(inst, h, F, dt);
+    apply_forces(inst, h, F);
     if (add_implicit_force(inst, h, dt) != fmi2OK) return fmi2Error;
     double qvel_old[NQ];
     mju_copy(qvel_old, d->qvel, NQ);

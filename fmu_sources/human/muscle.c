@@ -61,9 +61,13 @@ static double force_velocity(double v, double *slope) {
     return f > 0 ? f : 0;
 }
 
-/* Where the exponential reaches PASSIVE_MAX, in units of the passive slack length. */
+/* Where the exponential reaches PASSIVE_MAX, in units of the passive slack length; computed on
+ * first use (every caller computes the same value). */
 static double passive_level_stretch(void) {
-    return 1 + PASSIVE_E0 / PASSIVE_KPE * log(PASSIVE_MAX * (exp(PASSIVE_KPE) - 1) + 1);
+    static double level = 0;
+    if (level == 0)
+        level = 1 + PASSIVE_E0 / PASSIVE_KPE * log(PASSIVE_MAX * (exp(PASSIVE_KPE) - 1) + 1);
+    return level;
 }
 
 /* The fit is negative below the slack length; fibres do not push, so it is cut at zero there. */
