@@ -1,7 +1,7 @@
 """The performance table: each FMU alone, the paper scenario run by the master with its C loop and
-with its Python loop, the cost against communication step, internal step and simulated duration, and
-the accuracy of the co-simulation against a run at eight times finer steps (docs/performance.md
-explains every column).
+with its Python loop and as the monolithic reference, the cost against internal step and simulated
+duration, and the accuracy of the co-simulation against the monolithic reference at sixteen times
+finer steps (docs/performance.md explains every column).
 
     python benchmarks/run.py [--runs 3] [--quick]
 
@@ -52,7 +52,8 @@ def _internal(step: float | None) -> list[str]:
 
 def measure(case: dict) -> dict:
     """Time one case: ``fmu`` (one FMU alone through FMPy), ``alone`` (one FMU in the master's C
-    loop) or ``cosim`` (the paper scenario; ``native``: the master's C loop, else its Python loop)."""
+    loop) or ``cosim`` (the paper scenario; ``native``: the master's C loop, else its Python loop;
+    ``algorithm``: monolithic for the reference)."""
     if case["kind"] == "fmu":
         wall = fmus_alone.time_fmu(build.ensure_built([case["name"]])[case["name"]], case["step"],
                                    case["stop"])
@@ -61,7 +62,8 @@ def measure(case: dict) -> dict:
     if case["kind"] == "alone":
         return _alone_in_the_c_loop(case)
     overrides = [f"stop={case['stop']}", f"step={case['step']}", *_internal(case.get("internal")),
-                 f"algorithm.native={'true' if case.get('native', True) else 'false'}"]
+                 f"algorithm.native={'true' if case.get('native', True) else 'false'}",
+                 f"algorithm.name={case.get('algorithm', 'gauss_seidel')}"]
     result = simulation.run(scenario.bind(scenario.load(SCENARIO, overrides)))
     if not result.completed:
         return {"failed": result.message}
@@ -86,20 +88,37 @@ def _alone_in_the_c_loop(case: dict) -> dict:
             "steps": result.statistics["steps"], "peak": _peak_mib()}
 
 
+def _sample(case: dict) -> dict:
+    """One run of the case in a new process."""
+    out = subprocess.run([sys.executable, __file__, "--case", json.dumps(case)],
+                         capture_output=True, text=True, cwd=ROOT)
+    if out.returncode != 0:
+        return {"failed": (out.stderr.strip().splitlines() or ["no output"])[-1]}
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def medians_of(cases: list[dict], runs: int) -> list[dict]:
+    """Each case run ``runs`` times, the cases taking turns (so a change of the machine's load
+    affects all of them alike); medians of wall and FMU time."""
+    samples: list[list[dict]] = [[] for _ in cases]
+    failures: dict[int, dict] = {}
+    for _ in range(runs):
+        for i, case in enumerate(cases):
+            if i not in failures:
+                sample = _sample(case)
+                if "failed" in sample:
+                    failures[i] = sample
+                else:
+                    samples[i].append(sample)
+    keys = ("wall", "fmu", "peak")
+    return [failures.get(i) or {**taken[0], **{k: statistics.median(s[k] for s in taken)
+                                               for k in keys}}
+            for i, taken in enumerate(samples)]
+
+
 def median_of(case: dict, runs: int) -> dict:
     """The case run ``runs`` times, each in a new process; medians of wall and FMU time."""
-    samples = []
-    for _ in range(runs):
-        out = subprocess.run([sys.executable, __file__, "--case", json.dumps(case)],
-                             capture_output=True, text=True, cwd=ROOT)
-        if out.returncode != 0:
-            return {"failed": (out.stderr.strip().splitlines() or ["no output"])[-1]}
-        sample = json.loads(out.stdout.strip().splitlines()[-1])
-        if "failed" in sample:
-            return sample
-        samples.append(sample)
-    keys = ("wall", "fmu", "peak")
-    return {**samples[0], **{k: statistics.median(s[k] for s in samples) for k in keys}}
+    return medians_of([case], runs)[0]
 
 
 # ---- accuracy (deterministic: one run each, untimed) -----------------------------------------
@@ -110,13 +129,11 @@ def _run(overrides: list[str]) -> simulation.results.Result:
 
 def accuracy(cases: dict[str, list[str]], finest: float) -> dict:
     """Hand position (largest and RMS distance, mm) and joint angle (RMS, deg; all joints, worst
-    joint) deviation of each case (scenario overrides) from the run at the communication step
-    ``finest`` with the exoskeleton at half of it. An FMU whose internal step is longer than the
-    communication step takes one internal step per communication step, so as the steps shrink the
-    co-simulation converges to the coupled system's solution; the finest run stands for it."""
-    ref = _run([f"step={finest}", f"exoskeleton.internal_step={finest / 2}"])
+    joint) deviation of each case (scenario overrides) from the monolithic reference at the step
+    ``finest`` (human and exoskeleton integrated as one system, one joint implicit step each)."""
+    ref = _run(["algorithm.name=monolithic", f"step={finest}"])
     if not ref.completed:
-        raise RuntimeError(f"the finest run failed: {ref.message}")
+        raise RuntimeError(f"the monolithic reference failed: {ref.message}")
     deviations = {}
     for label, overrides in cases.items():
         result = _run(overrides)
@@ -172,23 +189,33 @@ def main(argv: list[str] | None = None) -> int:
         print(_row(f"{name} alone (FMPy)", m, f">= {goal:g}x"))
         m = median_of({"kind": "alone", "name": name, "step": h, "stop": 2.0}, args.runs)
         print(_row(f"{name} alone (C loop)", m, f">= {goal:g}x"))
-    native = median_of({"kind": "cosim", "step": h, "stop": stop}, args.runs)
-    python = median_of({"kind": "cosim", "step": h, "stop": stop, "native": False}, args.runs)
+    native, python, mono = medians_of(
+        [{"kind": "cosim", "step": h, "stop": stop},
+         {"kind": "cosim", "step": h, "stop": stop, "native": False},
+         {"kind": "cosim", "step": h, "stop": stop, "algorithm": "monolithic"}], args.runs)
     print(_row("scenario, master C loop", native,
                f"RTF >= {TARGET_RTF:g}, master <= {100 * TARGET_MASTER_SHARE:g}%"))
     print(_row("scenario, master Python loop", python, "algorithm.native: false"))
+    print(_row("monolithic reference", mono, "algorithm.name: monolithic, same step"))
     for label, m in (("C loop", native), ("Python loop", python)):
         if "failed" not in m:
-            print(f"{label}: wall / time in doStep = {m['wall'] / m['fmu']:.2f} "
-                  f"(target <= {TARGET_OVERHEAD:g})")
+            print(f"{label}: wall / time in doStep = {m['wall'] / m['fmu']:.2f}", end="")
+            if "failed" not in mono:
+                print(f", wall / monolithic wall = {m['wall'] / mono['wall']:.2f}", end="")
+            print(f" (target <= {TARGET_OVERHEAD:g})")
 
     steps = [1e-3, 5e-4] if args.quick else [2e-3, 1e-3, 5e-4, 2.5e-4]
-    cases = {f"step {h * 1e3:g} ms": [f"step={h}"] for h in steps}
-    cases["step 1 ms, exoskeleton internal 1 ms"] = ["exoskeleton.internal_step=0.001"]
-    finest = 2.5e-4 if args.quick else 1.25e-4
-    print(f"\naccuracy (internal steps: the scenario's, at most the communication step): deviation "
-          f"from the run at a communication step of {finest * 1e3:g} ms (exoskeleton "
-          f"{finest * 500:g} ms) over the whole scenario")
+    finest = 1.25e-4 if args.quick else 6.25e-5
+    cases = {f"co-sim step {h * 1e3:g} ms": [f"step={h}"] for h in steps}
+    cases["co-sim step 1 ms, exoskeleton internal 1 ms"] = ["exoskeleton.internal_step=0.001"]
+    cases[f"co-sim step {finest * 2e3:g} ms, exoskeleton {finest * 1e3:g}"] = [
+        f"step={2 * finest}", f"exoskeleton.internal_step={finest}"]
+    for mono_step in ([1e-3, 2.5e-4] if args.quick else [1e-3, 5e-4, 2.5e-4, 1.25e-4]):
+        cases[f"monolithic step {mono_step * 1e3:g} ms"] = ["algorithm.name=monolithic",
+                                                             f"step={mono_step}"]
+    print(f"\naccuracy (co-sim internal steps: the scenario's, at most the communication step): "
+          f"deviation from the monolithic reference at a step of {finest * 1e3:g} ms over the "
+          "whole scenario")
     print(f"{'case':<42} {'hand max mm':>11} {'hand RMS mm':>11} {'q RMS deg':>9} "
           f"{'worst joint':>11}")
     for label, d in accuracy(cases, finest).items():

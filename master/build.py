@@ -90,7 +90,8 @@ def _compile(source: Path, decl: declaration.Declaration, work: Path) -> Path:
     generated = work / "generated"
     declaration.write_generated(decl, generated)
     library = work / f"{decl.model_name}.so"
-    c_files = [SHARED / "fmi2_functions.c", SHARED / "rotation.c", *sorted(source.glob("*.c"))]
+    c_files = [SHARED / "fmi2_functions.c", SHARED / "rotation.c", SHARED / "linear.c",
+               *sorted(source.glob("*.c"))]
     includes = ["-I", str(generated), "-I", str(fmi_headers()), "-I", str(SHARED), "-I", str(source)]
     links = ["-lm"]
     if decl.uses_mujoco:

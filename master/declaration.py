@@ -67,6 +67,7 @@ class Declaration:
     description: str
     uses_mujoco: bool
     variables: list[Variable]
+    joint_step: bool = False  # the model offers the joint implicit step (fmu.h, "Joint steps")
     stop_time: float = 1.0
     step_size: float = 0.001
 
@@ -105,6 +106,7 @@ def load(path: Path) -> Declaration:
     experiment = data.get("default_experiment", {})
     return Declaration(model_name=path.parent.name, description=data.get("description", ""),
                        uses_mujoco=bool(data.get("mujoco", False)), variables=variables,
+                       joint_step=bool(data.get("joint_step", False)),
                        stop_time=float(experiment.get("stop_time", 1.0)),
                        step_size=float(experiment.get("step_size", 0.001)))
 
@@ -311,6 +313,7 @@ def c_header(decl: Declaration) -> str:
         f'#define MODEL_IDENTIFIER_STRING "{decl.model_name}"',
         f'#define MODEL_GUID "{decl.guid}"',
         f"#define HAS_INTERNAL_STEP {internal_step}",
+        f"#define HAS_JOINT_STEP {int(decl.joint_step)}",
         f"#define STRING_CAPACITY {STRING_CAPACITY}", "",
         *consts, "",
         "typedef struct {", *fields, "} ModelVariables;", "",

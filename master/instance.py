@@ -12,7 +12,7 @@ import logging
 import os
 import shutil
 import tempfile
-from ctypes import POINTER, addressof, byref, c_double, c_uint, c_void_p, cast
+from ctypes import POINTER, addressof, byref, c_double, c_int, c_uint, c_void_p, cast
 from pathlib import Path
 
 import numpy as np
@@ -170,6 +170,22 @@ class Instance:
     def step_addresses(self) -> tuple[int, int]:
         """Component and fmi2DoStep as C addresses (for a loop outside Python)."""
         return self.component, cast(self._do_step, c_void_p).value
+
+    def joint_addresses(self) -> tuple[int, int, int, int]:
+        """Component, exocosimJointSystem, exocosimJointFinish as C addresses and the number of
+        coordinates, for the monolithic algorithm (fmu_sources/shared/fmu.h, "Joint steps").
+        Raises FmuError if the FMU offers no joint step."""
+        library = self.slave.dll
+        try:
+            system, finish = library.exocosimJointSystem, library.exocosimJointFinish
+            size = library.exocosimJointSize
+        except AttributeError:
+            raise FmuError(self.name, "exocosimJointSystem", 3,
+                           "the FMU offers no joint step (it is not built with joint_step: true), "
+                           "so the monolithic algorithm cannot integrate it") from None
+        size.argtypes, size.restype = [c_void_p], c_int
+        return (self.component, cast(system, c_void_p).value, cast(finish, c_void_p).value,
+                size(self.component))
 
     def save_state(self) -> None:
         """Keep the FMU's state (one slot, reused) for :meth:`restore_state`."""

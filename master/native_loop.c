@@ -1,4 +1,4 @@
-/* The fixed-step Gauss-Seidel run loop in C (see native_loop.py).
+/* The fixed-step run loop in C of Gauss-Seidel and of the monolithic algorithm (native_loop.py).
  *
  * native_loop.py hands over a flat schedule of one communication step: which FMI calls to make in
  * which order (read a connection into the input buffer, send an FMU its inputs, step an FMU), as
@@ -7,12 +7,18 @@
  * and records rows exactly as master.simulation._loop does, so both give the same numbers; only the
  * Python overhead of every step is gone. It returns to Python every few hundred steps (progress,
  * Ctrl-C) and on anything that needs Python's attention: a failed FMI call, a value that is no longer
- * finite, a full record. */
+ * finite, a full record.
+ *
+ * The monolithic algorithm's schedule has one more operation: the joint step of two FMUs (the
+ * human and the exoskeleton), one linearly implicit Euler step of both as one system with the
+ * coupling spring between their ports taken at the end of the step (fmu_sources/shared/fmu.h,
+ * "Joint steps"). */
 #include <math.h>
 #include <stddef.h>
 #include <time.h>
 
 #include "fmi2Functions.h"
+#include "linear.h"
 
 /* Real values of one FMU bound to a buffer: fmi2GetReal/fmi2SetReal with their value references. */
 typedef struct {
@@ -29,10 +35,33 @@ typedef struct {
     fmi2DoStepTYPE *do_step;
 } Fmu;
 
-enum { OP_GET = 0, OP_SET = 1, OP_STEP = 2 };
+/* The joint step's two calls into an FMU (fmi2_functions.c). */
+typedef fmi2Status JointSystemTYPE(fmi2Component, fmi2Real t, fmi2Real h, fmi2Real A[],
+                                   fmi2Real b[], fmi2Real J[], fmi2Real twist[]);
+typedef fmi2Status JointFinishTYPE(fmi2Component, fmi2Real t, fmi2Real h, const fmi2Real y[],
+                                   const fmi2Real force[]);
 
 typedef struct {
-    int code;  /* OP_GET, OP_SET (index into ports) or OP_STEP (index into fmus) */
+    fmi2Component component;
+    JointSystemTYPE *system;
+    JointFinishTYPE *finish;
+    int n;   /* coordinates */
+    int fmu; /* index into fmus (timing, errors) */
+} Side;
+
+/* Two sides joined at their ports by a spring-damper whose law, linearized per world axis, is K and
+ * D (read by the schedule from the coupling before the joint step). The force acts on side 0 with
+ * the sign of -K (x_0 - x_1), on side 1 with the opposite. */
+typedef struct {
+    Side side[2];
+    const double *K, *D;
+    double *work; /* joint_work_size(n_0, n_1) doubles */
+} Joint;
+
+enum { OP_GET = 0, OP_SET = 1, OP_STEP = 2, OP_JOINT = 3 };
+
+typedef struct {
+    int code;  /* OP_GET, OP_SET (index into ports), OP_STEP (into fmus) or OP_JOINT (into joints) */
     int index;
 } Operation;
 
@@ -57,6 +86,7 @@ typedef struct {
     const Port *ports;
     const Operation *schedule;
     int schedule_length;
+    const Joint *joints;
     Table *tables;
     int table_count;
     const Bond *bonds;
@@ -88,7 +118,7 @@ typedef struct {
 } State;
 
 enum { RUN_PAUSED = 0, RUN_DONE = 1, RUN_FMI_FAILED = 2, RUN_INPUT_NOT_FINITE = 3,
-       RUN_RECORD_NOT_FINITE = 4, RUN_RECORD_FULL = 5 };
+       RUN_RECORD_NOT_FINITE = 4, RUN_RECORD_FULL = 5, RUN_JOINT_SINGULAR = 6 };
 
 static double now(void) {
     struct timespec ts;
@@ -130,13 +160,84 @@ static int failed(State *s, int code, int index, fmi2Status status) {
     return 0;
 }
 
-/* One Gauss-Seidel step from t over h: the schedule (ending with the bonds' reads), then the
- * bonds' power residuals. */
+/* The size of a joint's scratch memory for sides of n0 and n1 coordinates. */
+long joint_work_size(int n0, int n1) {
+    long n = n0 + n1;
+    return n0 * n0 + n1 * n1 + 2 * n + 6 * n + 12 + n * n + 6 * n; /* A_i, b, y, G, twists, A, J */
+}
+
+/* One call into a side, timed; 0 (with the failure noted) if it failed. */
+static int side_call(const Loop *loop, State *s, const Side *side, fmi2Status status,
+                     double begin) {
+    loop->fmu_seconds[side->fmu] += now() - begin;
+    return status > fmi2Warning ? failed(s, OP_JOINT, side->fmu, status) : 1;
+}
+
+/* The joint step from t over h. Each side states A_i y_i = b_i with its port explicit; with
+ * G = [J_0, -J_1] (the ports' relative motion) and W = h^2 K + h D, the spring's change over the
+ * step, dF = -h K G v - W G y (implicit Euler: taken at the end of the step), joins them:
+ *   (diag(A_0, A_1) + G^T W G) y = (b_0, b_1) - h G^T K G v,
+ * and each side finishes its step with its y and its part of G^T dF. Returns 1, 0 (a side failed)
+ * or -1 (the joint system is singular). */
+static int joint_step(const Loop *loop, State *s, const Joint *j, double t, double h) {
+    const Side *side = j->side;
+    const int n0 = side[0].n, n1 = side[1].n, n = n0 + n1;
+    double *A0 = j->work, *A1 = A0 + n0 * n0, *b = A1 + n1 * n1, *y = b + n, *G = y + n;
+    double *twist = G + 6 * n, *A = twist + 12, *J = A + n * n, *force = J;
+    double *J1 = J + 6 * n0;
+    double begin = now();
+    if (!side_call(loop, s, &side[0], side[0].system(side[0].component, t, h, A0, b, J, twist),
+                   begin))
+        return 0;
+    begin = now();
+    if (!side_call(loop, s, &side[1],
+                   side[1].system(side[1].component, t, h, A1, b + n0, J1, twist + 6), begin))
+        return 0;
+    double W[6], Kv[6];
+    for (int k = 0; k < 6; k++) {
+        W[k] = h * h * j->K[k] + h * j->D[k];
+        Kv[k] = h * j->K[k] * (twist[k] - twist[6 + k]);
+        for (int c = 0; c < n; c++) G[k * n + c] = c < n0 ? J[k * n0 + c] : -J1[k * n1 + c - n0];
+    }
+    for (int r = 0; r < n; r++) {
+        for (int c = 0; c < n; c++) {
+            double a = r < n0 && c < n0 ? A0[r * n0 + c]
+                       : r >= n0 && c >= n0 ? A1[(r - n0) * n1 + c - n0] : 0.0;
+            for (int k = 0; k < 6; k++) a += G[k * n + r] * W[k] * G[k * n + c];
+            A[r * n + c] = a;
+        }
+        for (int k = 0; k < 6; k++) b[r] -= G[k * n + r] * Kv[k];
+    }
+    for (int r = 0; r < n; r++) y[r] = b[r];
+    if (!solve_linear(n, A, y)) return -1;
+    double dF[6];
+    for (int k = 0; k < 6; k++) dF[k] = -Kv[k] - W[k] * dot(G + k * n, y, n);
+    for (int c = 0; c < n; c++) {
+        force[c] = 0.0;
+        for (int k = 0; k < 6; k++) force[c] += G[k * n + c] * dF[k];
+    }
+    for (int i = 0; i < 2; i++) {
+        int offset = i == 0 ? 0 : n0;
+        begin = now();
+        if (!side_call(loop, s, &side[i], side[i].finish(side[i].component, t, h, y + offset,
+                                                         force + offset), begin))
+            return 0;
+    }
+    return 1;
+}
+
+/* One step from t over h: the schedule (ending with the bonds' reads), then the bonds' power
+ * residuals. Returns 0, or the RUN_ code of what stopped it. */
 static int step(const Loop *loop, State *s, double t, double h) {
     for (int i = 0; i < loop->table_count; i++) apply_table(&loop->tables[i], t);
     for (int i = 0; i < loop->schedule_length; i++) {
         const Operation op = loop->schedule[i];
         fmi2Status status;
+        if (op.code == OP_JOINT) {
+            int done = joint_step(loop, s, &loop->joints[op.index], t, h);
+            if (done != 1) return done == 0 ? RUN_FMI_FAILED : RUN_JOINT_SINGULAR;
+            continue;
+        }
         if (op.code == OP_STEP) {
             const Fmu *f = &loop->fmus[op.index];
             double begin = now();
@@ -147,14 +248,17 @@ static int step(const Loop *loop, State *s, double t, double h) {
             status = op.code == OP_GET ? p->get(p->component, p->vrs, p->n, p->buffer)
                                        : p->set(p->component, p->vrs, p->n, p->buffer);
         }
-        if (status > fmi2Warning) return failed(s, op.code, op.index, status);
+        if (status > fmi2Warning) {
+            failed(s, op.code, op.index, status);
+            return RUN_FMI_FAILED;
+        }
     }
     for (int b = 0; b < loop->bond_count; b++) {
         const Bond *bond = &loop->bonds[b];
         loop->bond_residual[b] = dot(bond->force_out, bond->velocity_held, bond->n) -
                                  dot(bond->force_held, bond->velocity_out, bond->n);
     }
-    return 1;
+    return 0;
 }
 
 /* One row, as master.simulation.Recorder.record: RUN_FMI_FAILED, RUN_RECORD_NOT_FINITE or 0. */
@@ -188,7 +292,8 @@ int native_run(const Loop *loop, State *s, long until) {
         if (s->rows == loop->row_capacity) return RUN_RECORD_FULL;
         double t = s->t;
         double h = loop->stop - t < loop->step ? loop->stop - t : loop->step;
-        if (!step(loop, s, t, h)) return RUN_FMI_FAILED;
+        int problem = step(loop, s, t, h);
+        if (problem) return problem;
         s->k++;
         /* Fixed steps land on start + k h exactly (no accumulated rounding). */
         t = loop->start + (double)s->k * loop->step;

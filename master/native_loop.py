@@ -1,4 +1,4 @@
-"""The fixed-step Gauss-Seidel run loop in C: the master's loop without Python in every step.
+"""The fixed-step run loop in C: the master's loop without Python in every step.
 
 A fixed-step ``gauss_seidel`` run spends most of its master time on the same few FMI calls every
 step. This module hands those calls, in the order :class:`master.simulation.Network` makes them
@@ -7,8 +7,14 @@ power bonds, accumulates the statistics and writes the recorder's rows itself. T
 of the Python loop (tests/master/test_native_loop.py compares the two); the scenario option
 ``algorithm.native: false`` runs the Python loop instead.
 
+The ``monolithic`` algorithm runs here only. Its step feeds every FMU with the outputs of t, then
+integrates the two FMUs of ``algorithm.joint`` as one system in a joint linearly implicit Euler step
+(the coupling spring between their ports taken at the end of the step, with the coupling's
+linearized law), then steps the other FMUs. With the human and the exoskeleton this is the
+monolithic reference of the co-simulation: one process, one integration, no coupling lag.
+
 The C file is compiled on first use with the system's C compiler (``$CC``, default ``cc``) into
-``build/``; without a compiler the Python loop runs, with a warning.
+``build/``; without a compiler the Python loop runs, with a warning (a monolithic run fails).
 """
 
 from __future__ import annotations
@@ -35,11 +41,13 @@ if TYPE_CHECKING:
 log = logging.getLogger("exocosim.native_loop")
 
 SOURCE = Path(__file__).with_name("native_loop.c")
+LINEAR = build.SHARED / "linear.c"  # the dense solver the FMUs use too
 CFLAGS = ["-std=c11", "-O2", "-fPIC", "-shared", "-D_POSIX_C_SOURCE=199309L"]
 STEPS_PER_CALL = 250  # between returns to Python (progress, Ctrl-C): a few ms of wall time
 
-_OP_GET, _OP_SET, _OP_STEP = 0, 1, 2
-_PAUSED, _DONE, _FMI_FAILED, _INPUT_NOT_FINITE, _RECORD_NOT_FINITE, _RECORD_FULL = range(6)
+_OP_GET, _OP_SET, _OP_STEP, _OP_JOINT = 0, 1, 2, 3
+(_PAUSED, _DONE, _FMI_FAILED, _INPUT_NOT_FINITE, _RECORD_NOT_FINITE, _RECORD_FULL,
+ _JOINT_SINGULAR) = range(7)
 
 
 # The structures of native_loop.c.
@@ -50,6 +58,16 @@ class _Port(ctypes.Structure):
 
 class _Fmu(ctypes.Structure):
     _fields_ = [("component", ctypes.c_void_p), ("do_step", ctypes.c_void_p)]
+
+
+class _Side(ctypes.Structure):
+    _fields_ = [("component", ctypes.c_void_p), ("system", ctypes.c_void_p),
+                ("finish", ctypes.c_void_p), ("n", ctypes.c_int), ("fmu", ctypes.c_int)]
+
+
+class _Joint(ctypes.Structure):
+    _fields_ = [("side", _Side * 2), ("K", ctypes.c_void_p), ("D", ctypes.c_void_p),
+                ("work", ctypes.c_void_p)]
 
 
 class _Operation(ctypes.Structure):
@@ -71,7 +89,7 @@ class _Bond(ctypes.Structure):
 class _Loop(ctypes.Structure):
     _fields_ = [("fmus", ctypes.c_void_p), ("ports", ctypes.c_void_p),
                 ("schedule", ctypes.c_void_p), ("schedule_length", ctypes.c_int),
-                ("tables", ctypes.c_void_p), ("table_count", ctypes.c_int),
+                ("joints", ctypes.c_void_p), ("tables", ctypes.c_void_p), ("table_count", ctypes.c_int),
                 ("bonds", ctypes.c_void_p), ("bond_count", ctypes.c_int),
                 ("bond_residual", ctypes.c_void_p),
                 ("inputs", ctypes.c_void_p), ("input_count", ctypes.c_int),
@@ -101,7 +119,8 @@ def library() -> ctypes.CDLL | None:
     global _library, _compile_failed
     if _library is not None or _compile_failed:
         return _library
-    digest = hashlib.sha256(SOURCE.read_bytes() + " ".join(CFLAGS).encode()).hexdigest()[:16]
+    digest = hashlib.sha256(SOURCE.read_bytes() + LINEAR.read_bytes()
+                            + " ".join(CFLAGS).encode()).hexdigest()[:16]
     path = build.REPO / "build" / f"native_loop-{digest}.so"
     try:
         if not path.exists():
@@ -115,6 +134,8 @@ def library() -> ctypes.CDLL | None:
     _library = ctypes.CDLL(str(path))
     _library.native_run.argtypes = [ctypes.POINTER(_Loop), ctypes.POINTER(_State), ctypes.c_long]
     _library.native_run.restype = ctypes.c_int
+    _library.joint_work_size.argtypes = [ctypes.c_int, ctypes.c_int]
+    _library.joint_work_size.restype = ctypes.c_long
     return _library
 
 
@@ -123,16 +144,22 @@ def _compile(path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=path.parent) as scratch:
         made = Path(scratch) / path.name
-        command = [os.environ.get("CC", "cc"), *CFLAGS, f"-I{build.fmi_headers()}", str(SOURCE),
-                   "-o", str(made), "-lm"]
+        command = [os.environ.get("CC", "cc"), *CFLAGS, f"-I{build.fmi_headers()}",
+                   f"-I{build.SHARED}", str(SOURCE), str(LINEAR), "-o", str(made), "-lm"]
         subprocess.run(command, check=True, capture_output=True, text=True)
         os.replace(made, path)
 
 
 def applies(system: "System") -> bool:
-    """Whether a scenario's run can use the native loop: fixed-step ``gauss_seidel``, Real values
-    recorded only, ``algorithm.native`` on, and a C compiler at hand."""
+    """Whether a scenario's run uses the native loop: fixed-step ``gauss_seidel``, Real values
+    recorded only, ``algorithm.native`` on, and a C compiler at hand; or ``monolithic`` (which
+    raises SimulationError without a compiler)."""
     a = system.scenario.algorithm
+    if a.name == "monolithic":
+        if library() is None:
+            raise simulation.SimulationError("the monolithic algorithm runs in the native loop, "
+                                             "which could not be compiled (no C compiler?)")
+        return True
     return (a.name == "gauss_seidel" and a.adaptive is None and a.native
             and all(p.variable.type == "Real" for p in system.record) and library() is not None)
 
@@ -145,10 +172,14 @@ class _Plan:
         s = system.scenario
         self.ports: list[RealPort] = []
         self.operations: list[tuple[int, int]] = []
-        for fmu in system.order:
-            self.operations += [(_OP_GET if kind == "get" else _OP_SET, self._port(port))
-                                for kind, port in network.feed_calls(fmu)]
-            self.operations.append((_OP_STEP, network.names.index(fmu)))
+        self.joints: list[_Joint] = []
+        self._keep: list[np.ndarray] = []  # buffers the C structures point into
+        if system.joint is None:
+            for fmu in system.order:
+                self._feed(network, fmu)
+                self.operations.append((_OP_STEP, network.names.index(fmu)))
+        else:
+            self._joint_schedule(system, network)
         for bond in network.bonds:  # as _BondMeter.measure: both outputs after the steps
             self.operations += [(_OP_GET, self._port(bond.force_port)),
                                 (_OP_GET, self._port(bond.velocity_port))]
@@ -164,6 +195,7 @@ class _Plan:
             *[_Fmu(*network.instances[n].step_addresses()) for n in network.names])
         self.c_schedule = (_Operation * len(self.operations))(
             *[_Operation(*op) for op in self.operations])
+        self.c_joints = (_Joint * max(1, len(self.joints)))(*self.joints)
         self.c_tables = (_Table * max(1, len(tables)))(
             *[_Table(times.ctypes.data, values.ctypes.data, len(times), values.shape[1], hold,
                      target.ctypes.data, 0) for times, values, hold, target in tables])
@@ -174,7 +206,7 @@ class _Plan:
         self.loop = _Loop(
             ctypes.addressof(self.c_fmus), ctypes.addressof(self.c_ports),
             ctypes.addressof(self.c_schedule), len(self.operations),
-            ctypes.addressof(self.c_tables), len(tables),
+            ctypes.addressof(self.c_joints), ctypes.addressof(self.c_tables), len(tables),
             ctypes.addressof(self.c_bonds), len(network.bonds), self.bond_residual.ctypes.data,
             network.inputs.ctypes.data, len(network.inputs),
             ctypes.addressof(self.c_record), len(record_ports),
@@ -188,6 +220,42 @@ class _Plan:
         self.ports.append(port)
         return len(self.ports) - 1
 
+    def _feed(self, network: "simulation.Network", fmu: str, done: set | None = None) -> None:
+        """The calls that feed ``fmu``, less those already in ``done`` (same call, same port)."""
+        for kind, port in network.feed_calls(fmu):
+            if done is not None:
+                if (kind, id(port)) in done:
+                    continue
+                done.add((kind, id(port)))
+            self.operations.append((_OP_GET if kind == "get" else _OP_SET, self._port(port)))
+
+    def _joint_schedule(self, system: "System", network: "simulation.Network") -> None:
+        """Monolithic: feed both sides with the outputs of t, read the coupling's law, take the
+        joint step, then feed and step every other FMU."""
+        joint = system.joint
+        done: set = set()
+        for fmu in joint.sides:
+            self._feed(network, fmu, done)
+        law = []
+        for port in (joint.stiffness, joint.damping):
+            buffer = np.zeros(port.variable.size)
+            self._keep.append(buffer)
+            law.append(buffer)
+            reader = network.instances[port.fmu].real_port(port.variable.vrs, buffer)
+            self.operations.append((_OP_GET, self._port(reader)))
+        sides = [network.instances[fmu].joint_addresses() for fmu in joint.sides]
+        work = np.zeros(library().joint_work_size(sides[0][3], sides[1][3]))
+        self._keep.append(work)
+        self.joints.append(_Joint(
+            (_Side * 2)(*[_Side(*address, network.names.index(fmu))
+                          for address, fmu in zip(sides, joint.sides)]),
+            law[0].ctypes.data, law[1].ctypes.data, work.ctypes.data))
+        self.operations.append((_OP_JOINT, 0))
+        for fmu in system.order:
+            if fmu not in joint.sides:
+                self._feed(network, fmu)
+                self.operations.append((_OP_STEP, network.names.index(fmu)))
+
     def point_at_rows(self) -> None:
         """Tell the loop where the recorder's rows are (again after they grew)."""
         self.loop.rows = self.recorder.data.ctypes.data
@@ -196,10 +264,11 @@ class _Plan:
     def fmi_error(self, state: _State) -> FmuError:
         """The error of the FMI call that failed, as the Python loop would raise it."""
         code, index = state.failed_code, state.failed_index
-        if code == _OP_STEP:
+        h = min(self.loop.step, self.loop.stop - state.t)
+        if code in (_OP_STEP, _OP_JOINT):
             name = self.network.names[index]
-            h = min(self.loop.step, self.loop.stop - state.t)
-            call = f"fmi2DoStep(t={state.t:.9g}, h={h:.3g})"
+            call = f"{'fmi2DoStep' if code == _OP_STEP else 'the joint step'}(t={state.t:.9g}, " \
+                   f"h={h:.3g})"
         else:
             name = self.ports[index].instance.name
             call = "fmi2GetReal" if code == _OP_GET else "fmi2SetReal"
@@ -227,6 +296,10 @@ def run(system: "System", network: "simulation.Network", recorder: "simulation.R
                 plan.point_at_rows()
             elif code == _FMI_FAILED:
                 raise plan.fmi_error(state)
+            elif code == _JOINT_SINGULAR:
+                raise simulation.SimulationError(
+                    f"the joint step of {' and '.join(system.joint.sides)} is singular at t = "
+                    f"{state.t:.9g} s (a negative stiffness or damping at the coupling?)")
             elif code == _INPUT_NOT_FINITE:
                 raise simulation.SimulationError(
                     f"{network.non_finite_input()} in the step to t = {state.t:.9g} s: the "

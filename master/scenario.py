@@ -100,16 +100,27 @@ class Adaptive(_Strict):
         return self
 
 
+class JointSpec(_Strict):
+    """monolithic: the two FMUs integrated as one system and the coupling outputs that give the
+    spring's linearized law between their ports (defaults: the human and the exoskeleton of Fig. 4,
+    master/topology.py)."""
+
+    sides: tuple[str, str] = topology.JOINT
+    stiffness: str = topology.JOINT_LAW[0]
+    damping: str = topology.JOINT_LAW[1]
+
+
 class Algorithm(_Strict):
     """The co-simulation algorithm and its options (options of other algorithms are ignored, so a
     variant can switch the algorithm without clearing them)."""
 
-    name: Literal["gauss_seidel", "jacobi", "iterative"] = "gauss_seidel"
+    name: Literal["gauss_seidel", "jacobi", "iterative", "monolithic"] = "gauss_seidel"
     order: list[str] | None = None                  # gauss_seidel: stepping order
     tolerance: float = Field(1e-8, gt=0)            # iterative: relative change of the inputs
     abs_tolerance: float = Field(1e-10, gt=0)       # iterative: absolute change of the inputs
     max_iterations: int = Field(20, ge=1)           # iterative: per communication step
     relaxation: float = Field(1.0, gt=0, le=1)      # iterative: under-relaxation of the inputs
+    joint: JointSpec = JointSpec()                  # monolithic: what is integrated as one
     adaptive: Adaptive | None = None
     native: bool = True  # fixed-step gauss_seidel: run the loop in C (same numbers, less overhead)
 
@@ -325,6 +336,15 @@ class Bond:
 
 
 @dataclass
+class Joint:
+    """monolithic: the two sides integrated as one system and the coupling law between them."""
+
+    sides: tuple[str, str]
+    stiffness: Port
+    damping: Port
+
+
+@dataclass
 class Copy:
     """A value copied in initialization mode, and the Boolean parameter that enables it."""
 
@@ -348,6 +368,7 @@ class System:
     exchange_order: list[str]     # feedthrough FMUs after the feedthrough FMUs feeding them
     feedthrough: set[str]         # FMUs with a connected output depending directly on inputs
     record: list[Port]
+    joint: Joint | None = None    # monolithic: the jointly integrated pair
 
 
 def bind(scenario: Scenario) -> System:
@@ -415,6 +436,35 @@ class _Binder:
                       f"{ports[0].target.fmu}.{ports[0].target.variable.name}); use gauss_seidel "
                       "or jacobi, or give the scenario connections without them")
 
+    def joint(self, record: list[Port]) -> Joint | None:
+        """monolithic: the pair and the law, checked (fixed steps in the native loop, Real values
+        recorded)."""
+        a = self.scenario.algorithm
+        if a.name != "monolithic":
+            return None
+        if not a.native:
+            self.fail("algorithm.native", "the monolithic algorithm runs in the native loop only")
+        if a.adaptive is not None:
+            self.fail("algorithm.adaptive", "the monolithic algorithm takes fixed steps")
+        sides = a.joint.sides
+        for fmu in sides:
+            if fmu not in self.interfaces:
+                self.fail("algorithm.joint.sides", f"no FMU {fmu!r} in this scenario")
+        if sides[0] == sides[1]:
+            self.fail("algorithm.joint.sides", f"two different FMUs are needed, got {sides[0]!r} "
+                      "twice")
+        law = [self.port(text, f"algorithm.joint.{what}", ("output",), "the law is an output")
+               for what, text in (("stiffness", a.joint.stiffness), ("damping", a.joint.damping))]
+        for port in law:
+            if port.variable.size != 6 or port.variable.type != "Real":
+                self.fail("algorithm.joint", f"{port} must be 6 Real values (per world axis: "
+                          f"translation, rotation), it is {port.variable.shape_text()}")
+        bad = [p for p in record if p.variable.type != "Real"]
+        if bad:
+            self.fail("record", f"{bad[0]} is {bad[0].variable.type}: a monolithic run records "
+                      "Real values only")
+        return Joint(tuple(sides), law[0], law[1])
+
     def system(self) -> System:
         from master.algorithms import exchange_order
 
@@ -430,10 +480,11 @@ class _Binder:
             exchange = exchange_order(list(self.interfaces), edges, feedthrough)
         except ValueError as error:
             self.fail("connections", str(error))
+        record = self.record()
         return System(scenario=self.scenario, interfaces=self.interfaces, settings=settings,
                       wires=wires, tables=tables, bonds=self.bonds(wires), copies=self.copies(),
                       order=self.order(edges, feedthrough), exchange_order=exchange,
-                      feedthrough=feedthrough, record=self.record())
+                      feedthrough=feedthrough, record=record, joint=self.joint(record))
 
     # -- names --
 

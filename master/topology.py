@@ -86,6 +86,11 @@ INITIAL_COPIES: tuple[InitialCopy, ...] = (
 # pose, then the exoskeleton follows with the process wrench of the same instant.
 ORDER: tuple[str, ...] = ("human", "coupling", "process", "exoskeleton")
 
+# The monolithic algorithm integrates the human and the exoskeleton as one system (the reference of
+# the co-simulation), with the coupling spring's linearized law between the hand and the handle.
+JOINT: tuple[str, str] = ("human", "exoskeleton")
+JOINT_LAW: tuple[str, str] = ("coupling.port_stiffness", "coupling.port_damping")
+
 
 def present(entries, fmus: set[str]) -> list:
     """The entries whose FMUs are all in ``fmus``."""

@@ -14,7 +14,8 @@ fmus:
   process: process
   exoskeleton: exoskeleton
 parameters:
-  # 0.25 ms keeps the hand within 0.9 mm of a run at 16 times finer steps (1 ms: 1.03 mm);
+  # 0.25 ms keeps the hand within 0.9 mm of the monolithic reference (drilling_monolithic.yaml;
+  # exoskeleton at 1 ms: 1.0 mm);
   # total effort 48.14 / 48.04 / 48.01 / 47.99 s at 1 / 0.5 / 0.25 / 0.125 ms (docs/exoskeleton.md).
   exoskeleton: {mode: gravity_compensation, internal_step: 0.00025}
 stop: 10.0

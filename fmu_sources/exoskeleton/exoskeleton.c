@@ -210,16 +210,17 @@ fmi2Status model_initialize(Instance *inst) {
 }
 
 /* Generalized forces of eq. 1 that MuJoCo does not model itself: tau_m, h'_E's limits and the
- * wrenches at E_c and E_e, from the current (up-to-date) kinematics. */
-static void applied_forces(const Instance *inst, Exoskeleton *x, double h) {
+ * wrenches at E_c and E_e, from the current (up-to-date) kinematics. The coupling port's law (K,
+ * D, the partner's predicted twist) is the inputs' in a step alone and none in a joint step. */
+static void applied_forces(const Instance *inst, Exoskeleton *x, double h, const double K[6],
+                           const double D[6], const double partner_twist[6]) {
     mjData *d = x->mj.d;
     double tau[EXO_DOF];
     motor_torques(inst, x, tau);
     joint_limit_torque(inst, x, tau);
     mju_copy(d->qfrc_applied, tau, EXO_DOF);
     double F_Ec[6];
-    mujoco_port_wrench(&x->mj, &x->handle, inst->v.F_Ec, inst->v.K_Ec, inst->v.D_Ec, inst->v.v_Hc,
-                       h, F_Ec);
+    mujoco_port_wrench(&x->mj, &x->handle, inst->v.F_Ec, K, D, partner_twist, h, F_Ec);
     mujoco_apply_wrench(&x->mj, F_Ec, d->site_xpos + 3 * x->handle_site, x->tool_body);
     mujoco_apply_wrench(&x->mj, inst->v.F_Ee, d->site_xpos + 3 * x->tool_site, x->tool_body);
 }
@@ -227,9 +228,30 @@ static void applied_forces(const Instance *inst, Exoskeleton *x, double h) {
 fmi2Status model_step(Instance *inst, double h) {
     Exoskeleton *x = exo(inst);
     if (inst->step_begins) mujoco_port_begin(&x->mj, &x->handle);
-    applied_forces(inst, x, h);
+    applied_forces(inst, x, h, inst->v.K_Ec, inst->v.D_Ec, inst->v.v_Hc);
     const double *K[] = {inst->v.K_Ec}, *D[] = {inst->v.D_Ec};
     return mujoco_step_implicit(inst, &x->mj, h, &x->handle, K, D, 1) ? fmi2OK : fmi2Error;
+}
+
+/* ---- joint steps (fmu.h): the coupling port at E_c is the caller's ----------------------------- */
+
+int model_joint_size(const Instance *inst) { return EXO_DOF; }
+
+fmi2Status model_joint_system(Instance *inst, double h, double *A, double *b, double *J,
+                              double twist[JOINT_PORT]) {
+    static const double none[6] = {0};
+    Exoskeleton *x = exo(inst);
+    if (inst->step_begins) mujoco_port_begin(&x->mj, &x->handle);
+    applied_forces(inst, x, h, none, none, NULL);
+    mujoco_implicit_system(&x->mj, h, NULL, NULL, NULL, 0, A, b);
+    mj_jacSite(x->mj.m, x->mj.d, J, J + 3 * EXO_DOF, x->handle_site);
+    mujoco_site_twist(&x->mj, x->handle_site, twist);
+    return fmi2OK;
+}
+
+/* The exoskeleton has no constraints of MuJoCo's: its accelerations are y, the force is in them. */
+fmi2Status model_joint_finish(Instance *inst, double h, const double *y, const double *force) {
+    return mujoco_implicit_finish(inst, &exo(inst)->mj, y) ? fmi2OK : fmi2Error;
 }
 
 fmi2Status model_outputs(Instance *inst) {

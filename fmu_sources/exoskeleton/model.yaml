@@ -5,6 +5,7 @@ description: >-
   controller of eq. 2. World frame = thorax frame (x anterior, y left, z up), SI units.
   docs/exoskeleton.md describes the model and its assumptions.
 mujoco: true
+joint_step: true  # the monolithic algorithm can integrate it jointly with a partner (fmu.h)
 default_experiment:
   stop_time: 2.0
   step_size: 0.001

@@ -21,6 +21,7 @@
 #include <string.h>
 
 #include "controller.h"
+#include "linear.h"
 #include "mujoco_model.h"
 #include "muscle.h"
 #include "scapula.h"
@@ -49,6 +50,21 @@ enum { CONTACT_STIFFNESS, CONTACT_EPS, CONOID_STIFFNESS, CONOID_REST_LENGTH };
 
 /* Joints of an arm move below about 50 rad/s; faster means the integration went unstable. */
 #define MAX_JOINT_SPEED 200.0 /* rad/s */
+
+/* The force derivatives of a linearly implicit step (see "Linearly implicit integration"). */
+typedef struct {
+    double B[NQ][NQ]; /* ∂τ/∂q̇ + h ∂τ/∂q */
+    double Kv[NQ];    /* ∂τ/∂q q̇_n */
+} ImplicitTerms;
+
+/* The coupling port's linearized law in a step (per world axis, translation then rotation): the
+ * inputs K_Hc, D_Hc when the human steps alone; none in a joint step, whose caller integrates the
+ * coupling itself (fmu.h, "Joint steps"). */
+typedef struct {
+    const double *K, *D;
+} PortLaw;
+
+static const double NO_PORT_LAW[6] = {0};
 
 typedef struct {
     MujocoModel mj;
@@ -80,6 +96,10 @@ typedef struct {
     LigamentForce ligament;
     DesiredForces desired;
     ActivationStep activation; /* eq. (9) over the current step (controller modes) */
+
+    /* The step under way: activations at its start and its implicit terms. */
+    double step_u[NM];
+    ImplicitTerms implicit;
 } Human;
 
 enum { SITE_TS, SITE_AI, SITE_CONOID_SCAPULA, SITE_CONOID_CLAVICLE };
@@ -317,7 +337,7 @@ static void evaluate_plant(const Instance *inst, Human *h, const double u[NM]) {
 }
 
 /* qfrc_applied = J_M^T F + point forces of contact and ligament + wrenches at H_c. */
-static void apply_forces(const Instance *inst, Human *h, const double F[NM]) {
+static void apply_forces(const Instance *inst, Human *h, const double F[NM], PortLaw port) {
     mjData *d = h->mj.d;
     double *qfrc = d->qfrc_applied;
     for (int j = 0; j < NQ; j++) {
@@ -335,8 +355,7 @@ static void apply_forces(const Instance *inst, Human *h, const double F[NM]) {
     /* The handle is held at its pose of the communication point (no partner twist, so the step
      * length does not enter): the human steps first, and predicting the handle from the human's
      * side too makes the two predictions feed each other and diverge. */
-    mujoco_port_wrench(&h->mj, &h->hand, inst->v.F_Hc, inst->v.K_Hc, inst->v.D_Hc, NULL, 0.0,
-                       wrench);
+    mujoco_port_wrench(&h->mj, &h->hand, inst->v.F_Hc, port.K, port.D, NULL, 0.0, wrench);
     for (int a = 0; a < 6; a++) wrench[a] += inst->v.F_hand[a];
     mujoco_apply_wrench(&h->mj, wrench, d->site_xpos + 3 * h->hand_site, h->hand_body);
 }
@@ -426,10 +445,6 @@ static bool stable(const Instance *inst, Human *h) {
  * out). MuJoCo's step solves (M + h D_joint) Δq̇ = h f; with these forces in f it becomes
  *   (M + h D_joint - h B) y = f_n + h K q̇_n,   B = C + h K,   y = Δq̇ / h,
  * and adding h K q̇_n + h B y to qfrc_applied makes MuJoCo's own step take it. */
-typedef struct {
-    double B[NQ][NQ]; /* ∂τ/∂q̇ + h ∂τ/∂q */
-    double Kv[NQ];    /* ∂τ/∂q q̇_n */
-} ImplicitTerms;
 
 /* A point force F(p, v) with p = A q (A the 3 x NQ Jacobian of the point):
  * B += A^T (∂F/∂v + h ∂F/∂p) A, Kv += A^T (∂F/∂p) A q̇. */
@@ -485,7 +500,8 @@ static void add_muscle_terms(const Instance *inst, const Human *h, ImplicitTerms
     }
 }
 
-static void implicit_terms(const Instance *inst, const Human *h, double dt, ImplicitTerms *t) {
+static void implicit_terms(const Instance *inst, const Human *h, double dt, PortLaw port,
+                           ImplicitTerms *t) {
     const double *qvel = h->mj.d->qvel;
     memset(t, 0, sizeof *t);
     add_muscle_terms(inst, h, t, dt, qvel);
@@ -499,71 +515,34 @@ static void implicit_terms(const Instance *inst, const Human *h, double dt, Impl
             relative[i][j] = h->site_jac[SITE_CONOID_SCAPULA][i][j] -
                              h->site_jac[SITE_CONOID_CLAVICLE][i][j];
     add_point_terms(t, relative, h->ligament.stiffness, NULL, dt, qvel);
-    /* The coupling port: F = F_Hc - K_Hc dx - D_Hc dv at H_c, translation and rotation. */
+    /* The coupling port: F = F_Hc - K dx - D dv at H_c, translation and rotation. */
     double jac[2][3][NQ];
     mj_jacSite(h->mj.m, h->mj.d, &jac[0][0][0], &jac[1][0][0], h->hand_site);
     for (int part = 0; part < 2; part++) {
         double stiffness[9] = {0}, damping[9] = {0};
         for (int a = 0; a < 3; a++) {
-            stiffness[4 * a] = -inst->v.K_Hc[3 * part + a];
-            damping[4 * a] = -inst->v.D_Hc[3 * part + a];
+            stiffness[4 * a] = -port.K[3 * part + a];
+            damping[4 * a] = -port.D[3 * part + a];
         }
         add_point_terms(t, jac[part], stiffness, damping, dt, qvel);
     }
 }
 
-/* Solves A x = b (n x n, row-major, overwritten) by Gaussian elimination with partial pivoting;
- * false if A is singular. */
-static bool solve_linear(int n, double *A, double *b) {
-    for (int k = 0; k < n; k++) {
-        int p = k;
-        for (int i = k + 1; i < n; i++)
-            if (fabs(A[i * n + k]) > fabs(A[p * n + k])) p = i;
-        if (!(fabs(A[p * n + k]) > 0)) return false;
-        if (p != k) {
-            for (int j = 0; j < n; j++) {
-                double t = A[k * n + j];
-                A[k * n + j] = A[p * n + j];
-                A[p * n + j] = t;
-            }
-            double t = b[k];
-            b[k] = b[p];
-            b[p] = t;
-        }
-        for (int i = k + 1; i < n; i++) {
-            double f = A[i * n + k] / A[k * n + k];
-            for (int j = k; j < n; j++) A[i * n + j] -= f * A[k * n + j];
-            b[i] -= f * b[k];
-        }
-    }
-    for (int k = n - 1; k >= 0; k--) {
-        for (int j = k + 1; j < n; j++) b[k] -= A[k * n + j] * b[j];
-        b[k] /= A[k * n + k];
-    }
-    return true;
-}
-
-static fmi2Status add_implicit_force(const Instance *inst, Human *h, double dt) {
+/* The step's linear system A y = b (row-major), y = Δq̇ / h:
+ * A = M + h D_joint - h B, b = f_n + h K q̇_n (h K q̇_n also goes into qfrc_applied). */
+static void implicit_system(const Instance *inst, Human *h, double dt, PortLaw port, double *A,
+                            double *b) {
     const mjModel *m = h->mj.m;
     mjData *d = h->mj.d;
-    ImplicitTerms t;
-    implicit_terms(inst, h, dt, &t);
-    double A[NQ * NQ], y[NQ];
+    ImplicitTerms *t = &h->implicit;
+    implicit_terms(inst, h, dt, port, t);
     mj_fullM(m, d, A);
-    for (int a = 0; a < NQ; a++) {
-        for (int b = 0; b < NQ; b++) A[a * NQ + b] -= dt * t.B[a][b];
-        A[a * NQ + a] += dt * m->dof_damping[a];
-        d->qfrc_applied[a] += dt * t.Kv[a];
-        y[a] = d->qfrc_passive[a] - d->qfrc_bias[a] + d->qfrc_applied[a];
+    for (int i = 0; i < NQ; i++) {
+        for (int j = 0; j < NQ; j++) A[i * NQ + j] -= dt * t->B[i][j];
+        A[i * NQ + i] += dt * m->dof_damping[i];
+        d->qfrc_applied[i] += dt * t->Kv[i];
+        b[i] = d->qfrc_passive[i] - d->qfrc_bias[i] + d->qfrc_applied[i];
     }
-    if (!solve_linear(NQ, A, y)) {
-        log_error(inst, "the implicit step is singular at t = %g s (reduce internal_step)",
-                  d->time);
-        return fmi2Error;
-    }
-    for (int a = 0; a < NQ; a++)
-        for (int b = 0; b < NQ; b++) d->qfrc_applied[a] += dt * t.B[a][b] * y[b];
-    return fmi2OK;
 }
 
 /* u at the end of the step from the change of F_Md the step produced. */
@@ -580,15 +559,15 @@ static void correct_activation(Human *h, double dt, const double qvel_old[NQ]) {
     activation_correct(&h->activation, psi, dF_Md, h->u);
 }
 
-fmi2Status model_step(Instance *inst, double dt) {
-    Human *h = inst->model;
+/* The first half of a step: forces at the start of the step and the step's linear system. */
+static void begin_step(Instance *inst, Human *h, double dt, PortLaw port, double *A, double *b) {
     mjModel *m = h->mj.m;
     mjData *d = h->mj.d;
     m->opt.timestep = dt;
     /* mj_step1 is mj_fwdPosition and mj_fwdVelocity (the model has no sensors or controls). */
     if (!h->kinematics_current) mj_step1(m, d);
     if (inst->step_begins) mujoco_port_begin(&h->mj, &h->hand);
-    double u[NM], F[NM];
+    double *u = h->step_u, F[NM];
     current_activation(inst, h, u);
     evaluate_plant(inst, h, u);
     if (controlled(inst)) {
@@ -597,8 +576,20 @@ fmi2Status model_step(Instance *inst, double dt) {
     }
     for (int i = 0; i < NM; i++)
         F[i] = controlled(inst) ? h->activation.force[i] : h->muscle_state[i].force;
-    apply_forces(inst, h, F);
-    if (add_implicit_force(inst, h, dt) != fmi2OK) return fmi2Error;
+    apply_forces(inst, h, F, port);
+    implicit_system(inst, h, dt, port, A, b);
+}
+
+/* The second half: with the solution y, qfrc_applied += h B y (plus an extra generalized force,
+ * or NULL) makes MuJoCo's own step take the implicit terms; then the controller's state. */
+static fmi2Status finish_step(Instance *inst, Human *h, double dt, const double y[NQ],
+                              const double *force) {
+    mjModel *m = h->mj.m;
+    mjData *d = h->mj.d;
+    for (int i = 0; i < NQ; i++) {
+        for (int j = 0; j < NQ; j++) d->qfrc_applied[i] += dt * h->implicit.B[i][j] * y[j];
+        if (force) d->qfrc_applied[i] += force[i];
+    }
     double qvel_old[NQ];
     mju_copy(qvel_old, d->qvel, NQ);
     mj_step2(m, d);
@@ -607,10 +598,39 @@ fmi2Status model_step(Instance *inst, double dt) {
     for (int j = 0; j < NQ; j++)
         h->limit_work += dt * d->qfrc_constraint[j] * 0.5 * (qvel_old[j] + d->qvel[j]);
     if (controlled(inst)) correct_activation(h, dt, qvel_old);
-    else memcpy(h->u, u, sizeof h->u);
+    else memcpy(h->u, h->step_u, sizeof h->u);
     /* ξ integrates u linearly interpolated over the step (trapezoid). */
-    for (int i = 0; i < NM; i++) h->xi[i] += 0.5 * dt * (u[i] + h->u[i]);
+    for (int i = 0; i < NM; i++) h->xi[i] += 0.5 * dt * (h->step_u[i] + h->u[i]);
     return stable(inst, h) ? fmi2OK : fmi2Error;
+}
+
+fmi2Status model_step(Instance *inst, double dt) {
+    Human *h = inst->model;
+    double A[NQ * NQ], y[NQ];
+    begin_step(inst, h, dt, (PortLaw){inst->v.K_Hc, inst->v.D_Hc}, A, y);
+    if (!solve_linear(NQ, A, y)) {
+        log_error(inst, "the implicit step is singular at t = %g s (reduce internal_step)",
+                  h->mj.d->time);
+        return fmi2Error;
+    }
+    return finish_step(inst, h, dt, y, NULL);
+}
+
+/* ---- joint steps (fmu.h): the coupling port at H_c is the caller's ----------------------------- */
+
+int model_joint_size(const Instance *inst) { return NQ; }
+
+fmi2Status model_joint_system(Instance *inst, double dt, double *A, double *b, double *J,
+                              double twist[JOINT_PORT]) {
+    Human *h = inst->model;
+    begin_step(inst, h, dt, (PortLaw){NO_PORT_LAW, NO_PORT_LAW}, A, b);
+    mj_jacSite(h->mj.m, h->mj.d, J, J + 3 * NQ, h->hand_site);
+    mujoco_site_twist(&h->mj, h->hand_site, twist);
+    return fmi2OK;
+}
+
+fmi2Status model_joint_finish(Instance *inst, double dt, const double *y, const double *force) {
+    return finish_step(inst, inst->model, dt, y, force);
 }
 
 /* ---- outputs --------------------------------------------------------------------------------- */

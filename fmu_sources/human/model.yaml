@@ -4,6 +4,7 @@ description: >-
   conoid ligament, and the muscle-space motor controller (latent-space or joint-space trajectory
   control with a muscle-force loop). World frame = thorax frame, z up, SI units.
 mujoco: true
+joint_step: true  # the monolithic algorithm can integrate it jointly with a partner (fmu.h)
 variables:
   # ---- parameters: plant ----
   - name: q_H0

@@ -392,21 +392,37 @@ static double internal_step(const Instance *inst) {
 #endif
 }
 
+/* A step of the importer from its communication point t over h: allowed now, h positive, t the
+ * FMU's own time (to rounding). */
+static bool step_allowed(Instance *inst, const char *call, double t, double h) {
+    if (!allowed(inst, call, MASK(STATE_STEP_COMPLETE))) return false;
+    if (!(h > 0) || !isfinite(h)) {
+        log_error(inst, "%s: the communication step must be positive, got %g", call, h);
+        return false;
+    }
+    if (fabs(t - inst->time) > 1e-9 * (1 + fabs(inst->time))) {
+        log_error(inst, "%s: communication point %.17g is not the FMU's time %.17g", call, t,
+                  inst->time);
+        return false;
+    }
+    return true;
+}
+
+/* The end of a step at time `end`: outputs recomputed and checked. */
+static fmi2Status step_done(Instance *inst, double end, fmi2Status status) {
+    inst->time = end;
+    inst->outputs_stale = true;
+    fmi2Status s = update_outputs(inst);
+    if (s > status) status = s;
+    if (status > fmi2Warning) return status;
+    return check_finite_outputs(inst) > status ? fmi2Error : status;
+}
+
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                       fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     Instance *inst = c;
-    if (!allowed(inst, "fmi2DoStep", MASK(STATE_STEP_COMPLETE))) return fmi2Error;
-    if (!(communicationStepSize > 0) || !isfinite(communicationStepSize)) {
-        log_error(inst, "fmi2DoStep: the communication step must be positive, got %g",
-                  communicationStepSize);
+    if (!step_allowed(inst, "fmi2DoStep", currentCommunicationPoint, communicationStepSize))
         return fmi2Error;
-    }
-    if (fabs(currentCommunicationPoint - inst->time) > 1e-9 * (1 + fabs(inst->time))) {
-        log_error(inst, "fmi2DoStep: communication point %.17g is not the FMU's time %.17g",
-                  currentCommunicationPoint, inst->time);
-        return fmi2Error;
-    }
-    const double end = currentCommunicationPoint + communicationStepSize;
     const double h_max = internal_step(inst);
     fmi2Status status = fmi2OK;
     /* Fixed internal steps; the last one is shortened to land exactly on the communication point. */
@@ -422,13 +438,35 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
         if (status > fmi2Warning) return status;
         inst->time = currentCommunicationPoint + (double)(k + 1) * h;
     }
-    inst->time = end;
-    inst->outputs_stale = true;
-    fmi2Status s = update_outputs(inst);
-    if (s > status) status = s;
-    if (status > fmi2Warning) return status;
-    return check_finite_outputs(inst) > status ? fmi2Error : status;
+    return step_done(inst, currentCommunicationPoint + communicationStepSize, status);
 }
+
+#if HAS_JOINT_STEP
+/* The joint step of fmu.h ("Joint steps"): one internal step of length h from t, in two calls. */
+#define JOINT_EXPORT __attribute__((visibility("default")))
+
+JOINT_EXPORT int exocosimJointSize(fmi2Component c) {
+    return c ? model_joint_size(c) : 0;
+}
+
+JOINT_EXPORT fmi2Status exocosimJointSystem(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Real A[],
+                                            fmi2Real b[], fmi2Real J[], fmi2Real twist[]) {
+    Instance *inst = c;
+    if (!step_allowed(inst, "exocosimJointSystem", t, h)) return fmi2Error;
+    inst->time = t;
+    inst->step_begins = true;
+    return checked(inst, model_joint_system(inst, h, A, b, J, twist));
+}
+
+JOINT_EXPORT fmi2Status exocosimJointFinish(fmi2Component c, fmi2Real t, fmi2Real h,
+                                            const fmi2Real y[], const fmi2Real force[]) {
+    Instance *inst = c;
+    if (!step_allowed(inst, "exocosimJointFinish", t, h)) return fmi2Error;
+    fmi2Status status = checked(inst, model_joint_finish(inst, h, y, force));
+    if (status > fmi2Warning) return status;
+    return step_done(inst, t + h, status);
+}
+#endif
 
 fmi2Status fmi2CancelStep(fmi2Component c) {
     Instance *inst = c;

@@ -71,4 +71,23 @@ size_t model_state_size(const Instance *inst);
 void model_save_state(const Instance *inst, void *buffer);
 void model_load_state(Instance *inst, const void *buffer);
 
+/* ---- Joint steps (models declaring `joint_step: true`) -----------------------------------------
+ * The monolithic algorithm (master/native_loop.c) integrates two such FMUs as one system: each of
+ * its steps is one linearly implicit Euler step of both FMUs' coordinates together, with the
+ * coupling spring between their ports taken at the end of the step. Each FMU states its part of
+ * the step, with its coupling port's wrench input explicit (its port stiffness and damping left to
+ * the caller, who holds both sides):
+ *   A y = b       (n x n, y = change of the generalized velocities over the step / h),
+ *   J, twist      the port site's Jacobian (6 x n, linear rows then angular, world frame) and
+ *                 twist at the start of the step.
+ * The caller solves the joint system and finishes each FMU's step with its y and the generalized
+ * force J^T dF of the coupling's change over the step; the FMU's step must then end with
+ * velocities v + h y as far as its own constraints allow. The layer exports these as
+ * exocosimJointSize, exocosimJointSystem and exocosimJointFinish (see fmi2_functions.c). */
+#define JOINT_PORT 6
+int model_joint_size(const Instance *inst);
+fmi2Status model_joint_system(Instance *inst, double h, double *A, double *b, double *J,
+                              double twist[JOINT_PORT]);
+fmi2Status model_joint_finish(Instance *inst, double h, const double *y, const double *force);
+
 #endif

@@ -103,15 +103,15 @@ void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const dou
 /* Implicit Euler on the ports and joint damping: with a0 the explicit acceleration,
  *   (M + h B + sum J^T (h^2 K + h D) J) a = M a0 - h sum J^T K J v,
  * B the joint damping, J the 6 x nv site Jacobian (linear; angular) of each port. */
-bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *ports,
-                          const double *const K[], const double *const D[], int nports) {
+void mujoco_implicit_system(MujocoModel *mj, double h, const MujocoPort *ports,
+                            const double *const K[], const double *const D[], int nports,
+                            double *A, double *rhs) {
     const mjModel *m = mj->m;
     mjData *d = mj->d;
     const int nv = m->nv;
     mj->m->opt.timestep = h;
     mj_forwardSkip(m, d, mjSTAGE_VEL, 0);
     mj_markStack(d);
-    mjtNum *A = mj_stackAllocNum(d, nv * nv), *rhs = mj_stackAllocNum(d, nv);
     mjtNum *J = mj_stackAllocNum(d, 6 * nv), *weight = mj_stackAllocNum(d, 6);
     mjtNum *JtWJ = mj_stackAllocNum(d, nv * nv), *Jv = mj_stackAllocNum(d, 6);
     mjtNum *force = mj_stackAllocNum(d, nv);
@@ -128,17 +128,31 @@ bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const
         mju_mulMatTVec(force, J, Jv, 6, nv);
         mju_subFrom(rhs, force, nv);
     }
-    int rank = mju_cholFactor(A, nv, 0);
-    if (rank == nv) mju_cholSolve(d->qacc, A, rhs, nv);
     mj_freeStack(d);
-    if (rank != nv) {
+}
+
+bool mujoco_implicit_finish(const Instance *inst, MujocoModel *mj, const double *qacc) {
+    mju_copy(mj->d->qacc, qacc, mj->m->nv);
+    mj_Euler(mj->m, mj->d);
+    mj_step1(mj->m, mj->d);
+    return mujoco_finite(inst, mj);
+}
+
+bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *ports,
+                          const double *const K[], const double *const D[], int nports) {
+    mjData *d = mj->d;
+    const int nv = mj->m->nv;
+    mj_markStack(d);
+    mjtNum *A = mj_stackAllocNum(d, nv * nv), *a = mj_stackAllocNum(d, nv);
+    mujoco_implicit_system(mj, h, ports, K, D, nports, A, a);
+    int rank = mju_cholFactor(A, nv, 0);
+    if (rank == nv) mju_cholSolve(a, A, a, nv);
+    bool ok = rank == nv && mujoco_implicit_finish(inst, mj, a);
+    mj_freeStack(d);
+    if (rank != nv)
         log_error(inst, "t = %g s: the mass matrix with the coupling terms is not positive "
                   "definite (a negative stiffness or damping at a port?)", inst->time);
-        return false;
-    }
-    mj_Euler(m, d);
-    mj_step1(m, d);
-    return mujoco_finite(inst, mj);
+    return ok;
 }
 
 int mujoco_id(const Instance *inst, const MujocoModel *mj, mjtObj type, const char *name) {

@@ -76,6 +76,14 @@ void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const dou
 bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *ports,
                           const double *const K[], const double *const D[], int nports);
 
+/* The two halves of mujoco_step_implicit(), for a caller that solves the step with others (a
+ * joint step, fmu.h): the step's linear system A a = rhs (nv x nv, row-major; a the accelerations),
+ * and the step completed with the accelerations solved for. */
+void mujoco_implicit_system(MujocoModel *mj, double h, const MujocoPort *ports,
+                            const double *const K[], const double *const D[], int nports,
+                            double *A, double *rhs);
+bool mujoco_implicit_finish(const Instance *inst, MujocoModel *mj, const double *qacc);
+
 /* Switch the model to the integrator mujoco_step_implicit() completes (Euler, its damping off). */
 void mujoco_use_implicit_ports(MujocoModel *mj);
 

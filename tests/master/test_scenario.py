@@ -101,7 +101,8 @@ def test_record_whole_fmus_or_single_variables(write_scenario):
     system = scenario.bind(scenario.load(write_scenario(two_mass(record={"variables": ["spring",
                                                                                        "a.x"]}))))
     assert [str(p) for p in system.record] == ["spring.F_a", "spring.F_b", "spring.energy",
-                                               "spring.power", "a.x"]
+                                               "spring.power", "spring.port_stiffness",
+                                               "spring.port_damping", "a.x"]
 
 
 def test_table_columns_follow_the_result_naming(write_scenario, tmp_path):

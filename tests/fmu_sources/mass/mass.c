@@ -1,7 +1,9 @@
 /* A point mass m under a total force F_tot held constant over each step: the exact solution
  *   x(t + h) = x + v h + F_tot h^2 / (2 m),   v(t + h) = v + F_tot h / m,
  * so the only error of a co-simulation of such bodies is the coupling's (the force being held).
- * F_tot = F + force part of wrench + force part of wrench_ext. The outputs x and v are the state. */
+ * F_tot = F + force part of wrench + force part of wrench_ext. The outputs x and v are the state.
+ * In a joint step (fmu.h) it is a semi-implicit Euler step, v += h a, x += h v, with a = y from the
+ * caller's joint solve of m a = F_tot (+ the caller's coupling terms). */
 #include "fmu.h"
 
 fmi2Status model_instantiate(Instance *inst) { return fmi2OK; }
@@ -22,17 +24,54 @@ fmi2Status model_initialize(Instance *inst) {
     return fmi2OK;
 }
 
-fmi2Status model_step(Instance *inst, double h) {
-    ModelVariables *v = &inst->v;
+static bool fails_now(const Instance *inst) {
+    const ModelVariables *v = &inst->v;
     if (v->fail_time >= 0 && inst->time >= v->fail_time) {
         log_error(inst, "failing on purpose at t = %g s (fail_time = %g s)", inst->time, v->fail_time);
-        return fmi2Error;
+        return true;
     }
+    return false;
+}
+
+static double total_force(const ModelVariables *v, int i) {
+    return v->F[i] + v->wrench[i] + v->wrench_ext[i];
+}
+
+fmi2Status model_step(Instance *inst, double h) {
+    ModelVariables *v = &inst->v;
+    if (fails_now(inst)) return fmi2Error;
     if (v->mode == MODE_FIXED) return fmi2OK;
     for (int i = 0; i < 3; i++) {
-        double a = (v->F[i] + v->wrench[i] + v->wrench_ext[i]) / v->m;
+        double a = total_force(v, i) / v->m;
         v->x[i] += v->v[i] * h + 0.5 * a * h * h;
         v->v[i] += a * h;
+    }
+    return fmi2OK;
+}
+
+int model_joint_size(const Instance *inst) { return 3; }
+
+/* A fixed mass states a = 0 and no port motion, so the caller's solve leaves it at rest. */
+fmi2Status model_joint_system(Instance *inst, double h, double *A, double *b, double *J,
+                              double twist[JOINT_PORT]) {
+    const ModelVariables *v = &inst->v;
+    if (fails_now(inst)) return fmi2Error;
+    bool moves = v->mode != MODE_FIXED;
+    for (int i = 0; i < 9; i++) A[i] = i % 4 == 0 ? (moves ? v->m : 1.0) : 0.0;
+    for (int i = 0; i < 18; i++) J[i] = moves && i % 4 == 0 && i < 9 ? 1.0 : 0.0;
+    for (int i = 0; i < 3; i++) {
+        b[i] = moves ? total_force(v, i) : 0.0;
+        twist[i] = v->v[i];
+        twist[3 + i] = 0.0;
+    }
+    return fmi2OK;
+}
+
+fmi2Status model_joint_finish(Instance *inst, double h, const double *y, const double *force) {
+    ModelVariables *v = &inst->v;
+    for (int i = 0; i < 3; i++) {
+        v->v[i] += h * y[i];
+        v->x[i] += h * v->v[i];
     }
     return fmi2OK;
 }

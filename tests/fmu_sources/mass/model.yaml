@@ -3,6 +3,7 @@ description: >-
   communication step. With the spring FMU it forms the two-mass test system of the master's tests; its
   pose/twist/wrench ports let it stand in for the human or the exoskeleton at the coupling FMU.
 mujoco: false
+joint_step: true
 variables:
   - name: m
     causality: parameter

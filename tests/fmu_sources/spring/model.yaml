@@ -59,3 +59,13 @@ variables:
     feedthrough: true
     unit: W
     description: power delivered to both ends, F_a . v_a + F_b . v_b
+  - name: port_stiffness
+    causality: output
+    shape: 6
+    unit: "1"
+    description: the law per axis for an implicit step (k on x, y, z; no rotation), N/m
+  - name: port_damping
+    causality: output
+    shape: 6
+    unit: "1"
+    description: the damping per axis for an implicit step (d on x, y, z; no rotation), N s/m

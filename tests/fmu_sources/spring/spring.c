@@ -18,6 +18,9 @@ fmi2Status model_outputs(Instance *inst) {
         v->F_b[i] = -v->F_a[i];
         e += 0.5 * v->k * r * r;
         p += v->F_a[i] * v->v_a[i] + v->F_b[i] * v->v_b[i];
+        v->port_stiffness[i] = v->k;
+        v->port_damping[i] = v->d;
+        v->port_stiffness[3 + i] = v->port_damping[3 + i] = 0;
     }
     v->energy = e;
     v->power = p;
