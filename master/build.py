@@ -26,7 +26,7 @@ SOURCES = REPO / "fmu_sources"
 SHARED = SOURCES / "shared"
 OUTPUT = REPO / "fmus"
 MUJOCO_LIBRARY = "libmujoco.so.4.0.1"
-CFLAGS = ["-std=c11", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra",
+CFLAGS = ["-std=c11", "-O3", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra",
           "-Wno-unused-parameter", "-D_GNU_SOURCE"]
 
 

@@ -292,8 +292,10 @@ def _xml_value(vtype: str, value: Any) -> str:
 
 def c_header(decl: Declaration) -> str:
     """The generated C header: the ModelVariables struct, the value-reference table, start values."""
-    fields, consts, table, starts = [], [], [], []
+    fields, consts, table, starts, output_ranges = [], [], [], [], []
     for v in decl.variables:
+        if v.type == "Real" and v.causality == "output":
+            output_ranges.append(f"    {{{v.first_vr - 1}, {v.size}}}, /* {v.name} */")
         dims = "".join(f"[{n}]" for n in v.shape)
         if v.type == "String":
             dims += f"[{STRING_CAPACITY}]"
@@ -333,6 +335,11 @@ def c_header(decl: Declaration) -> str:
         f"#define VARIABLE_COUNT {sum(v.size for v in decl.variables)}",
         "/* VARIABLES[vr - 1] describes value reference vr. */",
         "static const VariableInfo VARIABLES[VARIABLE_COUNT] = {", *table, "};", "",
+        "/* The Real outputs, each a run of elements contiguous in ModelVariables: the index of",
+        " * its first element in VARIABLES and the number of elements. */",
+        f"#define REAL_OUTPUT_RANGES {len(output_ranges)}",
+        "static const struct { int first, count; } REAL_OUTPUTS[REAL_OUTPUT_RANGES + 1] = {",
+        *output_ranges, "    {0, 0}, /* (so that the array is never empty) */", "};", "",
         "static inline void set_start_values(ModelVariables *v) {",
         "    memset(v, 0, sizeof(*v));", *starts, "}", "",
         "#endif", "",

@@ -369,6 +369,14 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 
 /* A non-finite output means the model diverged: report the first such variable by name. */
 static fmi2Status check_finite_outputs(Instance *inst) {
+    /* x * 0 is 0 for every finite x and NaN otherwise: one cheap pass over the outputs (run after
+     * every step) tells whether any is not finite; only then are they searched by name. */
+    double probe = 0;
+    for (int r = 0; r < REAL_OUTPUT_RANGES; r++) {
+        const double *x = element(inst, &VARIABLES[REAL_OUTPUTS[r].first]);
+        for (int i = 0; i < REAL_OUTPUTS[r].count; i++) probe += x[i] * 0.0;
+    }
+    if (probe == 0) return fmi2OK;
     for (int k = 0; k < VARIABLE_COUNT; k++) {
         const VariableInfo *info = &VARIABLES[k];
         if (info->type != TYPE_REAL || info->causality != CAUSALITY_OUTPUT) continue;
