@@ -1,6 +1,6 @@
 """The performance table: each FMU alone, the paper scenario run by the master with its C loop and
-with its Python loop and as the monolithic reference, the cost against internal step and simulated
-duration, and the accuracy of the co-simulation against the monolithic reference at sixteen times
+with its Python loop and as the monolithic reference, the cost against communication step,
+internal step and simulated duration, and the accuracy of the co-simulation against the monolithic reference at sixteen times
 finer steps (docs/performance.md explains every column).
 
     python benchmarks/run.py [--runs 3] [--quick]
@@ -222,6 +222,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{label:<42} failed: {d}" if isinstance(d, str) else
               f"{label:<42} {d[0]:11.3f} {d[1]:11.3f} {d[2]:9.3f} {d[3]:11.3f}")
     print(f"(bounds: hand < {HAND_BOUND_MM:g} mm, joints < {JOINT_BOUND_DEG:g} deg RMS)")
+
+    print("\ncost against the communication step (internal steps: the scenario's, at most the "
+          "communication step)")
+    print(HEADER)
+    for step in steps:
+        case = {"kind": "cosim", "step": step, "stop": stop}
+        print(_row(f"communication {step * 1e3:g} ms", median_of(case, args.runs)))
 
     print("\ncost against the internal step (human and exoskeleton; communication step = internal)")
     print(HEADER)

@@ -181,8 +181,8 @@ class Instance:
             size = library.exocosimJointSize
         except AttributeError:
             raise FmuError(self.name, "exocosimJointSystem", 3,
-                           "the FMU offers no joint step (it is not built with joint_step: true), "
-                           "so the monolithic algorithm cannot integrate it") from None
+                           "the FMU offers no joint step (it is not built with joint_step: "
+                           "true), so the monolithic algorithm cannot integrate it") from None
         size.argtypes, size.restype = [c_void_p], c_int
         return (self.component, cast(system, c_void_p).value, cast(finish, c_void_p).value,
                 size(self.component))

@@ -34,6 +34,7 @@ import numpy as np
 
 from master import build, simulation
 from master.instance import FmuError, RealPort
+from master.scenario import ScenarioError
 
 if TYPE_CHECKING:
     from master.scenario import System
@@ -243,7 +244,11 @@ class _Plan:
             law.append(buffer)
             reader = network.instances[port.fmu].real_port(port.variable.vrs, buffer)
             self.operations.append((_OP_GET, self._port(reader)))
-        sides = [network.instances[fmu].joint_addresses() for fmu in joint.sides]
+        try:
+            sides = [network.instances[fmu].joint_addresses() for fmu in joint.sides]
+        except FmuError as error:  # a mistake in the scenario, found only in the FMU's binary
+            raise ScenarioError(f"{system.scenario.source or 'scenario'}: algorithm.joint.sides: "
+                                f"{error.fmu}: {error.message}") from None
         work = np.zeros(library().joint_work_size(sides[0][3], sides[1][3]))
         self._keep.append(work)
         self.joints.append(_Joint(

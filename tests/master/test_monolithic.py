@@ -90,10 +90,11 @@ def test_a_wrong_monolithic_setup_is_named(write_scenario, change, message):
         scenario.bind(scenario.load(path))
 
 
-def test_a_side_without_a_joint_step_fails_clearly(write_scenario):
-    result = run_two_mass(write_scenario, algorithm=monolithic(sides=["a", "spring"]))
-    assert result.status == "failed"
-    assert "spring" in result.message and "offers no joint step" in result.message
+def test_a_side_without_a_joint_step_is_named(write_scenario):
+    # found only when the FMU's binary is loaded, still a mistake in the scenario
+    with pytest.raises(ScenarioError, match="algorithm.joint.sides: spring: the FMU offers no "
+                                            "joint step"):
+        run_two_mass(write_scenario, algorithm=monolithic(sides=["a", "spring"]))
 
 
 def test_a_failing_side_stops_the_run_and_keeps_the_rows(write_scenario):
