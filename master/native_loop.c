@@ -183,6 +183,7 @@ static int joint_step(const Loop *loop, State *s, const Joint *j, double t, doub
     const Side *side = j->side;
     const int n0 = side[0].n, n1 = side[1].n, n = n0 + n1;
     double *A0 = j->work, *A1 = A0 + n0 * n0, *b = A1 + n1 * n1, *y = b + n, *G = y + n;
+    /* force reuses J's memory: J is no longer needed once it is in G */
     double *twist = G + 6 * n, *A = twist + 12, *J = A + n * n, *force = J;
     double *J1 = J + 6 * n0;
     double begin = now();

@@ -4,6 +4,7 @@
  * file does the rest: life cycle and the states in which each call is allowed, get/set by value
  * reference with causality, variability, bound and finiteness checks, doStep with a fixed internal
  * step, FMU state copies and their serialization, and logging through the importer's callback.
+ * For models declaring `joint_step: true` it also exports the two calls of a joint step (fmu.h).
  */
 #include <math.h>
 #include <stdarg.h>

@@ -1,3 +1,4 @@
+/* Gaussian elimination with partial pivoting (linear.h). */
 #include <math.h>
 
 #include "linear.h"
