@@ -272,7 +272,7 @@ class _Plan:
         h = min(self.loop.step, self.loop.stop - state.t)
         if code in (_OP_STEP, _OP_JOINT):
             name = self.network.names[index]
-            call = f"{'fmi2DoStep' if code == _OP_STEP else 'the joint step'}(t={state.t:.9g}, " \
+            call = f"{'fmi2DoStep' if code == _OP_STEP else 'joint step'}(t={state.t:.9g}, " \
                    f"h={h:.3g})"
         else:
             name = self.ports[index].instance.name

@@ -102,7 +102,7 @@ def test_a_failing_side_stops_the_run_and_keeps_the_rows(write_scenario):
     parameters["b"]["fail_time"] = 0.5
     result = run_two_mass(write_scenario, algorithm=monolithic(), parameters=parameters)
     assert result.status == "failed"
-    assert result.message.startswith("b: the joint step(t=0.5")
+    assert result.message.startswith("b: joint step(t=0.5")
     assert "failing on purpose" in result.message
     assert result.frame["time"].iloc[-1] == pytest.approx(0.5)
 
