@@ -368,6 +368,8 @@ def instantiate(system: System, messages: MessageLog, instances: dict[str, Insta
 
 def run(system: System, progress: Progress | None = None) -> results.Result:
     """Simulate a bound scenario; returns its result, also a partial one on failure or Ctrl-C."""
+    if system.scenario.algorithm.native:
+        native_loop.library()  # compiled on first use, like the FMUs: a build, not part of the run
     started = time.perf_counter()
     messages = MessageLog()
     instances: dict[str, Instance] = {}
