@@ -1,7 +1,7 @@
 """The performance table: each FMU alone, the paper scenario run by the master with its C loop and
-with its Python loop and as the monolithic reference, the cost against communication step,
-internal step and simulated duration, and the accuracy of the co-simulation against the monolithic reference at sixteen times
-finer steps (docs/performance.md explains every column).
+with its Python loop and as the monolithic reference, the accuracy of the co-simulation against
+the monolithic reference at sixteen times finer steps, and the cost against communication step,
+internal step and simulated duration (docs/performance.md explains every column).
 
     python benchmarks/run.py [--runs 3] [--quick]
 

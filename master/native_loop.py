@@ -90,7 +90,8 @@ class _Bond(ctypes.Structure):
 class _Loop(ctypes.Structure):
     _fields_ = [("fmus", ctypes.c_void_p), ("ports", ctypes.c_void_p),
                 ("schedule", ctypes.c_void_p), ("schedule_length", ctypes.c_int),
-                ("joints", ctypes.c_void_p), ("tables", ctypes.c_void_p), ("table_count", ctypes.c_int),
+                ("joints", ctypes.c_void_p),
+                ("tables", ctypes.c_void_p), ("table_count", ctypes.c_int),
                 ("bonds", ctypes.c_void_p), ("bond_count", ctypes.c_int),
                 ("bond_residual", ctypes.c_void_p),
                 ("inputs", ctypes.c_void_p), ("input_count", ctypes.c_int),

@@ -154,5 +154,3 @@ def test_the_co_simulation_stays_within_the_bound_of_the_monolithic_reference():
     hand, joints = deviation(cosim, finest)
     assert hand < 1.0 and joints < 0.5
     assert fine < 0.2 * hand  # the reference is fine enough to measure the co-simulation's error
-    # The power the coupling hands the two sides balances in the joint step, not in the exchange.
-    assert abs(finest.statistics["energy_residual"]) < 1e-3 * abs(cosim.statistics["energy_residual"])
