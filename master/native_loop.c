@@ -38,7 +38,7 @@ typedef struct {
 /* The joint step's two calls into an FMU (fmi2_functions.c). */
 typedef fmi2Status JointSystemTYPE(fmi2Component, fmi2Real t, fmi2Real h, fmi2Real A[],
                                    fmi2Real b[], fmi2Real J[], fmi2Real twist[]);
-typedef fmi2Status JointFinishTYPE(fmi2Component, fmi2Real t, fmi2Real h, const fmi2Real y[],
+typedef fmi2Status JointFinishTYPE(fmi2Component, fmi2Real t, fmi2Real h, fmi2Real y[],
                                    const fmi2Real force[]);
 
 typedef struct {
@@ -173,12 +173,39 @@ static int side_call(const Loop *loop, State *s, const Side *side, fmi2Status st
     return status > fmi2Warning ? failed(s, OP_JOINT, side->fmu, status) : 1;
 }
 
+/* A = blocks [first, first + m) of diag(A_0, A_1) + G^T W G (m x m, row-major); G is 6 x n. */
+static void joint_matrix(const double *block, int first, int m, int n, const double *G,
+                         const double W[6], double *A) {
+    for (int r = 0; r < m; r++)
+        for (int c = 0; c < m; c++) {
+            double a = block ? block[r * m + c] : 0.0;
+            for (int k = 0; k < 6; k++) a += G[k * n + first + r] * W[k] * G[k * n + first + c];
+            A[r * m + c] = a;
+        }
+}
+
+/* y_1 given side 0's accelerations a_0: row block 1 of the joint system,
+ *   (A_1 + G_1^T W G_1) y_1 = rhs_1 - G_1^T W G_0 a_0   (rhs: the joint right-hand side). */
+static bool follow(int n0, int n1, const double *A1, const double *G, const double W[6],
+                   const double *rhs1, const double *a0, double *A, double *y1) {
+    const int n = n0 + n1;
+    joint_matrix(A1, n0, n1, n, G, W, A);
+    for (int r = 0; r < n1; r++) y1[r] = rhs1[r];
+    for (int k = 0; k < 6; k++) {
+        double pull = W[k] * dot(G + k * n, a0, n0);
+        for (int r = 0; r < n1; r++) y1[r] -= G[k * n + n0 + r] * pull;
+    }
+    return solve_linear(n1, A, y1);
+}
+
 /* The joint step from t over h. Each side states A_i y_i = b_i with its port explicit; with
  * G = [J_0, -J_1] (the ports' relative motion) and W = h^2 K + h D, the spring's change over the
  * step, dF = -h K G v - W G y (implicit Euler: taken at the end of the step), joins them:
- *   (diag(A_0, A_1) + G^T W G) y = (b_0, b_1) - h G^T K G v,
- * and each side finishes its step with its y and its part of G^T dF. Returns 1, 0 (a side failed)
- * or -1 (the joint system is singular). */
+ *   (diag(A_0, A_1) + G^T W G) y = (b_0, b_1) - h G^T K G v.
+ * Side 0 finishes its step with y_0 and its part of G^T dF and reports the accelerations it took:
+ * its own constraints (the human's joint limits) may have changed them. Side 1 then follows those
+ * (its row block solved again for them, so that the spring between the two is the one side 0
+ * moved against) and finishes. Returns 1, 0 (a side failed) or -1 (a system is singular). */
 static int joint_step(const Loop *loop, State *s, const Joint *j, double t, double h) {
     const Side *side = j->side;
     const int n0 = side[0].n, n1 = side[1].n, n = n0 + n1;
@@ -200,28 +227,27 @@ static int joint_step(const Loop *loop, State *s, const Joint *j, double t, doub
         Kv[k] = h * j->K[k] * (twist[k] - twist[6 + k]);
         for (int c = 0; c < n; c++) G[k * n + c] = c < n0 ? J[k * n0 + c] : -J1[k * n1 + c - n0];
     }
-    for (int r = 0; r < n; r++) {
-        for (int c = 0; c < n; c++) {
-            double a = r < n0 && c < n0 ? A0[r * n0 + c]
-                       : r >= n0 && c >= n0 ? A1[(r - n0) * n1 + c - n0] : 0.0;
-            for (int k = 0; k < 6; k++) a += G[k * n + r] * W[k] * G[k * n + c];
-            A[r * n + c] = a;
-        }
-        for (int k = 0; k < 6; k++) b[r] -= G[k * n + r] * Kv[k];
-    }
+    for (int k = 0; k < 6; k++)
+        for (int r = 0; r < n; r++) b[r] -= G[k * n + r] * Kv[k];
+    joint_matrix(NULL, 0, n, n, G, W, A);
+    for (int r = 0; r < n0; r++)
+        for (int c = 0; c < n0; c++) A[r * n + c] += A0[r * n0 + c];
+    for (int r = 0; r < n1; r++)
+        for (int c = 0; c < n1; c++) A[(n0 + r) * n + n0 + c] += A1[r * n1 + c];
     for (int r = 0; r < n; r++) y[r] = b[r];
     if (!solve_linear(n, A, y)) return -1;
     double dF[6];
-    for (int k = 0; k < 6; k++) dF[k] = -Kv[k] - W[k] * dot(G + k * n, y, n);
-    for (int c = 0; c < n; c++) {
-        force[c] = 0.0;
-        for (int k = 0; k < 6; k++) force[c] += G[k * n + c] * dF[k];
-    }
-    for (int i = 0; i < 2; i++) {
-        int offset = i == 0 ? 0 : n0;
+    for (int pass = 0; pass < 2; pass++) {
+        const int first = pass == 0 ? 0 : n0, m = pass == 0 ? n0 : n1;
+        if (pass == 1 && !follow(n0, n1, A1, G, W, b + n0, y, A, y + n0)) return -1;
+        for (int k = 0; k < 6; k++) dF[k] = -Kv[k] - W[k] * dot(G + k * n, y, n);
+        for (int c = 0; c < m; c++) {
+            force[c] = 0.0;
+            for (int k = 0; k < 6; k++) force[c] += G[k * n + first + c] * dF[k];
+        }
         begin = now();
-        if (!side_call(loop, s, &side[i], side[i].finish(side[i].component, t, h, y + offset,
-                                                         force + offset), begin))
+        if (!side_call(loop, s, &side[pass],
+                       side[pass].finish(side[pass].component, t, h, y + first, force), begin))
             return 0;
     }
     return 1;

@@ -249,8 +249,9 @@ fmi2Status model_joint_system(Instance *inst, double h, double *A, double *b, do
     return fmi2OK;
 }
 
-/* The exoskeleton has no constraints of MuJoCo's: its accelerations are y, the force is in them. */
-fmi2Status model_joint_finish(Instance *inst, double h, const double *y, const double *force) {
+/* The exoskeleton has no constraints of MuJoCo's: its accelerations are y (so y is also what it
+ * took), the force is in them. */
+fmi2Status model_joint_finish(Instance *inst, double h, double *y, const double *force) {
     return mujoco_implicit_finish(inst, &exo(inst)->mj, y) ? fmi2OK : fmi2Error;
 }
 

@@ -581,9 +581,11 @@ static void begin_step(Instance *inst, Human *h, double dt, PortLaw port, double
 }
 
 /* The second half: with the solution y, qfrc_applied += h B y (plus an extra generalized force,
- * or NULL) makes MuJoCo's own step take the implicit terms; then the controller's state. */
+ * or NULL) makes MuJoCo's own step take the implicit terms; then the controller's state. The
+ * joint limits act in MuJoCo's step, so the accelerations it takes differ from y where a limit
+ * engages: they are returned in taken (or NULL). */
 static fmi2Status finish_step(Instance *inst, Human *h, double dt, const double y[NQ],
-                              const double *force) {
+                              const double *force, double *taken) {
     mjModel *m = h->mj.m;
     mjData *d = h->mj.d;
     for (int i = 0; i < NQ; i++) {
@@ -597,6 +599,8 @@ static fmi2Status finish_step(Instance *inst, Human *h, double dt, const double 
     /* The limits' force acts with the step's mean velocity (as the kinetic energy sees it). */
     for (int j = 0; j < NQ; j++)
         h->limit_work += dt * d->qfrc_constraint[j] * 0.5 * (qvel_old[j] + d->qvel[j]);
+    if (taken)
+        for (int j = 0; j < NQ; j++) taken[j] = (d->qvel[j] - qvel_old[j]) / dt;
     if (controlled(inst)) correct_activation(h, dt, qvel_old);
     else memcpy(h->u, h->step_u, sizeof h->u);
     /* ξ integrates u linearly interpolated over the step (trapezoid). */
@@ -613,7 +617,7 @@ fmi2Status model_step(Instance *inst, double dt) {
                   h->mj.d->time);
         return fmi2Error;
     }
-    return finish_step(inst, h, dt, y, NULL);
+    return finish_step(inst, h, dt, y, NULL, NULL);
 }
 
 /* ---- joint steps (fmu.h): the coupling port at H_c is the caller's ----------------------------- */
@@ -629,8 +633,8 @@ fmi2Status model_joint_system(Instance *inst, double dt, double *A, double *b, d
     return fmi2OK;
 }
 
-fmi2Status model_joint_finish(Instance *inst, double dt, const double *y, const double *force) {
-    return finish_step(inst, inst->model, dt, y, force);
+fmi2Status model_joint_finish(Instance *inst, double dt, double *y, const double *force) {
+    return finish_step(inst, inst->model, dt, y, force, y);
 }
 
 /* ---- outputs --------------------------------------------------------------------------------- */

@@ -467,8 +467,8 @@ JOINT_EXPORT fmi2Status exocosimJointSystem(fmi2Component c, fmi2Real t, fmi2Rea
     return checked(inst, model_joint_system(inst, h, A, b, J, twist));
 }
 
-JOINT_EXPORT fmi2Status exocosimJointFinish(fmi2Component c, fmi2Real t, fmi2Real h,
-                                            const fmi2Real y[], const fmi2Real force[]) {
+JOINT_EXPORT fmi2Status exocosimJointFinish(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Real y[],
+                                            const fmi2Real force[]) {
     Instance *inst = c;
     if (!step_allowed(inst, "exocosimJointFinish", t, h)) return fmi2Error;
     fmi2Status status = checked(inst, model_joint_finish(inst, h, y, force));

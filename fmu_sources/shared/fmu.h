@@ -81,13 +81,14 @@ void model_load_state(Instance *inst, const void *buffer);
  *   J, twist      the port site's Jacobian (6 x n, linear rows then angular, world frame) and
  *                 twist at the start of the step.
  * The caller solves the joint system and finishes each FMU's step with its y and the generalized
- * force J^T dF of the coupling's change over the step; the FMU's step must then end with
- * velocities v + h y as far as its own constraints allow. The layer exports these as
+ * force J^T dF of the coupling's change over the step; the FMU's step then ends with velocities
+ * v + h y as far as its own constraints allow, and it returns in y the accelerations it took
+ * ((v_new - v) / h), for the caller to move its partner along. The layer exports these as
  * exocosimJointSize, exocosimJointSystem and exocosimJointFinish (see fmi2_functions.c). */
 #define JOINT_PORT 6
 int model_joint_size(const Instance *inst);
 fmi2Status model_joint_system(Instance *inst, double h, double *A, double *b, double *J,
                               double twist[JOINT_PORT]);
-fmi2Status model_joint_finish(Instance *inst, double h, const double *y, const double *force);
+fmi2Status model_joint_finish(Instance *inst, double h, double *y, const double *force);
 
 #endif

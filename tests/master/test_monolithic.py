@@ -140,6 +140,23 @@ def test_without_the_spring_each_fmu_steps_as_alone():
     assert np.ptp(joint.vector("human.q_H"), axis=0).max() > 1e-3  # it moved
 
 
+def test_the_exoskeleton_follows_the_hand_into_a_joint_limit():
+    # A passive arm on a passive exoskeleton falls until the human's joint limits catch it. The
+    # limits act in the human's own MuJoCo step, after the joint solve; the exoskeleton then follows
+    # the hand as it really moved, so the coupling is not stretched (taking the solved hand
+    # instead stored over 100 J in the coupling spring at the first contact). Its largest energy at
+    # 1 ms is that at 0.25 ms.
+    fall = ["stop=0.4", "human.mode=passive", "exoskeleton.mode='off'", "algorithm.name=monolithic",
+            "record.interval=0.001", "record.variables=[coupling.energy, human.limit_work]"]
+    peak = {}
+    for h in (1e-3, 2.5e-4):
+        result = drilling([*fall, f"step={h}"])
+        assert result.frame["human.limit_work"].iloc[-1] < -0.5  # the limits caught the arm
+        peak[h] = result.frame["coupling.energy"].max()
+    assert peak[1e-3] == pytest.approx(peak[2.5e-4], rel=0.5)
+    assert peak[2.5e-4] < 5.0  # J: against about 25 J of potential energy lost in the fall
+
+
 @pytest.mark.slow
 def test_the_co_simulation_stays_within_the_bound_of_the_monolithic_reference():
     short = ["stop=3.0"]  # through the first drilling cycle (2.0-3.5 s)

@@ -67,7 +67,7 @@ fmi2Status model_joint_system(Instance *inst, double h, double *A, double *b, do
     return fmi2OK;
 }
 
-fmi2Status model_joint_finish(Instance *inst, double h, const double *y, const double *force) {
+fmi2Status model_joint_finish(Instance *inst, double h, double *y, const double *force) {
     ModelVariables *v = &inst->v;
     for (int i = 0; i < 3; i++) {
         v->v[i] += h * y[i];
