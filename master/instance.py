@@ -210,6 +210,23 @@ class Instance:
         return self.messages.last_error.pop(self.name, "")
 
 
+class IntegerPort:
+    """An Integer, Enumeration or Boolean variable of one instance read into a C int buffer (FMI 2.0
+    passes both fmi2Integer and fmi2Boolean as int), for a loop outside Python that records it."""
+
+    def __init__(self, instance: Instance, variable: Variable):
+        self.instance = instance
+        self.call = "fmi2GetBoolean" if variable.type == "Boolean" else "fmi2GetInteger"
+        self._get = instance.slave._functions[self.call]
+        self._vrs = (c_uint * variable.size)(*variable.vrs)
+        self._values = (c_int * variable.size)()
+
+    def addresses(self) -> tuple[int, int, int, int, int, int]:
+        """As :meth:`RealPort.addresses`, with the getter and an int buffer (and no setter)."""
+        return (self.instance.component, cast(self._get, c_void_p).value, 0,
+                addressof(self._vrs), len(self._vrs), addressof(self._values))
+
+
 class RealPort:
     """A set of Real value references of one instance bound to a float64 buffer."""
 

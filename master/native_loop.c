@@ -20,7 +20,9 @@
 #include "fmi2Functions.h"
 #include "linear.h"
 
-/* Real values of one FMU bound to a buffer: fmi2GetReal/fmi2SetReal with their value references. */
+/* Real values of one FMU bound to a buffer: fmi2GetReal/fmi2SetReal with their value references.
+ * A recorded Integer, Enumeration or Boolean variable is a port too, marked `integer`: its get is
+ * fmi2GetInteger or fmi2GetBoolean (FMI 2.0 passes both as int) into an int buffer. */
 typedef struct {
     fmi2Component component;
     fmi2GetRealTYPE *get;
@@ -28,6 +30,7 @@ typedef struct {
     const fmi2ValueReference *vrs;
     size_t n;
     double *buffer;
+    int integer;
 } Port;
 
 typedef struct {
@@ -300,7 +303,14 @@ static int record(const Loop *loop, State *s, double t, double h) {
     double *values = out;
     for (int r = 0; r < loop->record_count; r++) {
         const Port *p = &loop->ports[loop->record_ports[r]];
-        fmi2Status status = p->get(p->component, p->vrs, p->n, out);
+        fmi2Status status;
+        if (p->integer) {
+            int *values = (int *)p->buffer;
+            status = ((fmi2GetIntegerTYPE *)p->get)(p->component, p->vrs, p->n, values);
+            for (size_t i = 0; i < p->n; i++) out[i] = values[i];
+        } else {
+            status = p->get(p->component, p->vrs, p->n, out);
+        }
         if (status > fmi2Warning) {
             failed(s, OP_GET, loop->record_ports[r], status);
             return RUN_FMI_FAILED;

@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from master import build, simulation
-from master.instance import FmuError, RealPort
+from master.instance import FmuError, IntegerPort, RealPort
 from master.scenario import ScenarioError
 
 if TYPE_CHECKING:
@@ -54,7 +54,8 @@ _OP_GET, _OP_SET, _OP_STEP, _OP_JOINT = 0, 1, 2, 3
 # The structures of native_loop.c.
 class _Port(ctypes.Structure):
     _fields_ = [("component", ctypes.c_void_p), ("get", ctypes.c_void_p), ("set", ctypes.c_void_p),
-                ("vrs", ctypes.c_void_p), ("n", ctypes.c_size_t), ("buffer", ctypes.c_void_p)]
+                ("vrs", ctypes.c_void_p), ("n", ctypes.c_size_t), ("buffer", ctypes.c_void_p),
+                ("integer", ctypes.c_int)]
 
 
 class _Fmu(ctypes.Structure):
@@ -153,9 +154,9 @@ def _compile(path: Path) -> None:
 
 
 def applies(system: "System") -> bool:
-    """Whether a scenario's run uses the native loop: fixed-step ``gauss_seidel``, Real values
-    recorded only, ``algorithm.native`` on, and a C compiler at hand; or ``monolithic`` (which
-    raises SimulationError without a compiler)."""
+    """Whether a scenario's run uses the native loop: fixed-step ``gauss_seidel``, no String
+    recorded, ``algorithm.native`` on, and a C compiler at hand; or ``monolithic`` (which raises
+    SimulationError without a compiler)."""
     a = system.scenario.algorithm
     if a.name == "monolithic":
         if library() is None:
@@ -163,7 +164,7 @@ def applies(system: "System") -> bool:
                                              "which could not be compiled (no C compiler?)")
         return True
     return (a.name == "gauss_seidel" and a.adaptive is None and a.native
-            and all(p.variable.type == "Real" for p in system.record) and library() is not None)
+            and all(p.variable.type != "String" for p in system.record) and library() is not None)
 
 
 class _Plan:
@@ -172,7 +173,7 @@ class _Plan:
     def __init__(self, system: "System", network: "simulation.Network",
                  recorder: "simulation.Recorder"):
         s = system.scenario
-        self.ports: list[RealPort] = []
+        self.ports: list[RealPort | IntegerPort] = []
         self.operations: list[tuple[int, int]] = []
         self.joints: list[_Joint] = []
         self._keep: list[np.ndarray] = []  # buffers the C structures point into
@@ -185,14 +186,17 @@ class _Plan:
         for bond in network.bonds:  # as _BondMeter.measure: both outputs after the steps
             self.operations += [(_OP_GET, self._port(bond.force_port)),
                                 (_OP_GET, self._port(bond.velocity_port))]
-        record_ports = [self._port(port) for port in recorder.real_ports()]
+        record_ports = [self._port(source if isinstance(source, RealPort) else
+                                   IntegerPort(source[0], source[1].variable))
+                        for source in recorder.sources()]
         tables = [(np.ascontiguousarray(t.times, dtype=float),
                    np.ascontiguousarray(t.values, dtype=float), t.interpolation == "hold", target)
                   for t, target in network.tables]
         self.tables = tables
         self.bond_residual = np.zeros(max(1, len(network.bonds)))
         self.fmu_seconds = np.zeros(len(network.names))
-        self.c_ports = (_Port * len(self.ports))(*[_Port(*p.addresses()) for p in self.ports])
+        self.c_ports = (_Port * len(self.ports))(
+            *[_Port(*p.addresses(), isinstance(p, IntegerPort)) for p in self.ports])
         self.c_fmus = (_Fmu * len(network.names))(
             *[_Fmu(*network.instances[n].step_addresses()) for n in network.names])
         self.c_schedule = (_Operation * len(self.operations))(
@@ -218,7 +222,7 @@ class _Plan:
         self.recorder = recorder
         self.point_at_rows()
 
-    def _port(self, port: RealPort) -> int:
+    def _port(self, port: RealPort | IntegerPort) -> int:
         self.ports.append(port)
         return len(self.ports) - 1
 
@@ -276,8 +280,10 @@ class _Plan:
             call = f"{'fmi2DoStep' if code == _OP_STEP else 'joint step'}(t={state.t:.9g}, " \
                    f"h={h:.3g})"
         else:
-            name = self.ports[index].instance.name
-            call = "fmi2GetReal" if code == _OP_GET else "fmi2SetReal"
+            port = self.ports[index]
+            name = port.instance.name
+            call = port.call if isinstance(port, IntegerPort) else \
+                "fmi2GetReal" if code == _OP_GET else "fmi2SetReal"
         return FmuError(name, call, state.fmi_status, self.network.instances[name]._last_error())
 
 

@@ -437,7 +437,7 @@ class _Binder:
                       "or jacobi, or give the scenario connections without them")
 
     def joint(self, record: list[Port]) -> Joint | None:
-        """monolithic: the pair and the law, checked (fixed steps in the native loop, Real values
+        """monolithic: the pair and the law, checked (fixed steps in the native loop, no String
         recorded)."""
         a = self.scenario.algorithm
         if a.name != "monolithic":
@@ -459,10 +459,9 @@ class _Binder:
             if port.variable.size != 6 or port.variable.type != "Real":
                 self.fail("algorithm.joint", f"{port} must be 6 Real values (per world axis: "
                           f"translation, rotation), it is {port.variable.shape_text()}")
-        bad = [p for p in record if p.variable.type != "Real"]
+        bad = [p for p in record if p.variable.type == "String"]
         if bad:
-            self.fail("record", f"{bad[0]} is {bad[0].variable.type}: a monolithic run records "
-                      "Real values only")
+            self.fail("record", f"{bad[0]} is a String: a monolithic run records numbers only")
         return Joint(tuple(sides), law[0], law[1])
 
     def system(self) -> System:

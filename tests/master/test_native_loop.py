@@ -60,6 +60,17 @@ def test_the_paper_scenario_runs_the_same_in_c_and_in_python():
     assert np.abs(native.vector("coupling.F_Hc")).max() > 0.1
 
 
+def test_booleans_are_recorded_as_the_python_loop_records_them():
+    # the process drills from 0.1 to 0.2 s (its Boolean `drilling` switches on and off)
+    windows = ["process.t_contact=[0.1, 6, 7, 8, 9, 10, 11, 12]",
+               "process.t_depth=[0.2, 6.5, 7.5, 8.5, 9.5, 10.5, 11.5, 12.5]",
+               "record.variables=[human.q_H, process.drilling, coupling.near_singularity, coupling]"]
+    native, python = both_loops(DRILLING, ["stop=0.3", *windows])
+    assert native.completed, native.message
+    assert_same(native, python)
+    assert sorted(np.unique(native.frame["process.drilling"])) == [0.0, 1.0]
+
+
 @pytest.mark.parametrize("overrides", [
     ["record.interval=0.0015"],          # off the step: the first step at or after each point
     ["stop=0.2005"],                     # a last, shorter step
