@@ -297,7 +297,7 @@ static int record(const Loop *loop, State *s, double t, double h) {
     double *out = row;
     *out++ = t;
     *out++ = h;
-    *out++ = 1.0; /* iterations: Gauss-Seidel takes one pass */
+    *out++ = 1.0; /* iterations: Gauss-Seidel and monolithic take one pass */
     *out++ = s->energy_residual;
     for (int b = 0; b < loop->bond_count; b++) *out++ = loop->bond_residual[b];
     double *values = out;

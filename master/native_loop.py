@@ -176,7 +176,7 @@ class _Plan:
         self.ports: list[RealPort | IntegerPort] = []
         self.operations: list[tuple[int, int]] = []
         self.joints: list[_Joint] = []
-        self._keep: list[np.ndarray] = []  # buffers the C structures point into
+        self.joint_work = np.zeros(0)  # the joint step's scratch memory
         if system.joint is None:
             for fmu in system.order:
                 self._feed(network, fmu)
@@ -242,24 +242,19 @@ class _Plan:
         done: set = set()
         for fmu in joint.sides:
             self._feed(network, fmu, done)
-        law = []
-        for port in (joint.stiffness, joint.damping):
-            buffer = np.zeros(port.variable.size)
-            self._keep.append(buffer)
-            law.append(buffer)
-            reader = network.instances[port.fmu].real_port(port.variable.vrs, buffer)
-            self.operations.append((_OP_GET, self._port(reader)))
+        law = [network.instances[p.fmu].real_port(p.variable.vrs, np.zeros(p.variable.size))
+               for p in (joint.stiffness, joint.damping)]
+        self.operations += [(_OP_GET, self._port(reader)) for reader in law]
         try:
             sides = [network.instances[fmu].joint_addresses() for fmu in joint.sides]
         except FmuError as error:  # a mistake in the scenario, found only in the FMU's binary
             raise ScenarioError(f"{system.scenario.source or 'scenario'}: algorithm.joint.sides: "
                                 f"{error.fmu}: {error.message}") from None
-        work = np.zeros(library().joint_work_size(sides[0][3], sides[1][3]))
-        self._keep.append(work)
+        self.joint_work = np.zeros(library().joint_work_size(sides[0][3], sides[1][3]))
         self.joints.append(_Joint(
             (_Side * 2)(*[_Side(*address, network.names.index(fmu))
                           for address, fmu in zip(sides, joint.sides)]),
-            law[0].ctypes.data, law[1].ctypes.data, work.ctypes.data))
+            law[0].buffer.ctypes.data, law[1].buffer.ctypes.data, self.joint_work.ctypes.data))
         self.operations.append((_OP_JOINT, 0))
         for fmu in system.order:
             if fmu not in joint.sides:

@@ -268,7 +268,6 @@ class Recorder:
         self._master_width = len(self.columns)
         self._reals: list[tuple[RealPort, slice]] = []
         self._others: list[tuple[Instance, Port, slice]] = []
-        self._sources: list[RealPort | tuple[Instance, Port]] = []  # in column order
         by_fmu: dict[str, list[Port]] = {}
         for port in record:
             by_fmu.setdefault(port.fmu, []).append(port)
@@ -281,13 +280,11 @@ class Recorder:
                 staging = np.zeros(len(vrs))
                 self._reals.append((network.instances[fmu].real_port(vrs, staging),
                                     slice(begin, len(self.columns))))
-                self._sources.append(self._reals[-1][0])
             for p in ports:
                 if p.variable.type != "Real":
                     begin = len(self.columns)
                     self.columns += [f"{fmu}.{n}" for n in p.variable.element_names()]
                     self._others.append((network.instances[fmu], p, slice(begin, len(self.columns))))
-                    self._sources.append((network.instances[fmu], p))
         # All expected rows at once, unless that is large: then a block that doubles when full.
         first = min(max(rows, 1), max(1024, _PREALLOCATED_VALUES // len(self.columns)))
         self.data = np.full((first, len(self.columns)), np.nan)
@@ -296,7 +293,9 @@ class Recorder:
     def sources(self) -> list[RealPort | tuple[Instance, Port]]:
         """What each row reads after the master's columns, in column order: a port of an FMU's
         Real values, or an (instance, port) of any other type."""
-        return list(self._sources)
+        columns = [(where.start, port) for port, where in self._reals]
+        columns += [(where.start, (instance, port)) for instance, port, where in self._others]
+        return [source for _, source in sorted(columns, key=lambda column: column[0])]
 
     def grow(self) -> None:
         """Double the rows available."""

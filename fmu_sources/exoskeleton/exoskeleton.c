@@ -239,13 +239,11 @@ int model_joint_size(const Instance *inst) { return EXO_DOF; }
 
 fmi2Status model_joint_system(Instance *inst, double h, double *A, double *b, double *J,
                               double twist[JOINT_PORT]) {
-    static const double none[6] = {0};
     Exoskeleton *x = exo(inst);
     if (inst->step_begins) mujoco_port_begin(&x->mj, &x->handle);
-    applied_forces(inst, x, h, none, none, NULL);
+    applied_forces(inst, x, h, MUJOCO_NO_PORT_LAW, MUJOCO_NO_PORT_LAW, NULL);
     mujoco_implicit_system(&x->mj, h, NULL, NULL, NULL, 0, A, b);
-    mj_jacSite(x->mj.m, x->mj.d, J, J + 3 * EXO_DOF, x->handle_site);
-    mujoco_site_twist(&x->mj, x->handle_site, twist);
+    mujoco_port_motion(&x->mj, x->handle_site, J, twist);
     return fmi2OK;
 }
 

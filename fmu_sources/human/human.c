@@ -64,8 +64,6 @@ typedef struct {
     const double *K, *D;
 } PortLaw;
 
-static const double NO_PORT_LAW[6] = {0};
-
 typedef struct {
     MujocoModel mj;
     int hand_site, hand_body, ts_site, ai_site, conoid_clavicle_site, conoid_scapula_site;
@@ -627,9 +625,8 @@ int model_joint_size(const Instance *inst) { return NQ; }
 fmi2Status model_joint_system(Instance *inst, double dt, double *A, double *b, double *J,
                               double twist[JOINT_PORT]) {
     Human *h = inst->model;
-    begin_step(inst, h, dt, (PortLaw){NO_PORT_LAW, NO_PORT_LAW}, A, b);
-    mj_jacSite(h->mj.m, h->mj.d, J, J + 3 * NQ, h->hand_site);
-    mujoco_site_twist(&h->mj, h->hand_site, twist);
+    begin_step(inst, h, dt, (PortLaw){MUJOCO_NO_PORT_LAW, MUJOCO_NO_PORT_LAW}, A, b);
+    mujoco_port_motion(&h->mj, h->hand_site, J, twist);
     return fmi2OK;
 }
 

@@ -100,6 +100,14 @@ void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const dou
     for (int i = 0; i < 6; i++) F[i] = F_in[i] - K[i] * dx[i] - D[i] * (twist[i] - port->twist0[i]);
 }
 
+const double MUJOCO_NO_PORT_LAW[6] = {0};
+
+void mujoco_port_motion(const MujocoModel *mj, int site, double *J, double twist[6]) {
+    const int nv = mj->m->nv;
+    mj_jacSite(mj->m, mj->d, J, J + 3 * nv, site);
+    mju_mulMatVec(twist, J, mj->d->qvel, 6, nv);
+}
+
 /* Implicit Euler on the ports and joint damping: with a0 the explicit acceleration,
  *   (M + h B + sum J^T (h^2 K + h D) J) a = M a0 - h sum J^T K J v,
  * B the joint damping, J the 6 x nv site Jacobian (linear; angular) of each port. */

@@ -76,6 +76,14 @@ void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const dou
 bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *ports,
                           const double *const K[], const double *const D[], int nports);
 
+/* The law of a port in a joint step (fmu.h), whose caller integrates the coupling itself: no K,
+ * no D, so the port's wrench is its input. */
+extern const double MUJOCO_NO_PORT_LAW[6];
+
+/* A joint step's port (fmu.h): the site's Jacobian J (6 x nv, linear rows then angular, world)
+ * and its twist J qvel. Needs positions and velocities computed. */
+void mujoco_port_motion(const MujocoModel *mj, int site, double *J, double twist[6]);
+
 /* The two halves of mujoco_step_implicit(), for a caller that solves the step with others (a
  * joint step, fmu.h): the step's linear system A a = rhs (nv x nv, row-major; a the accelerations),
  * and the step completed with the accelerations solved for. */
