@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from fmpy import extract, read_model_description  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
-from master import build  # noqa: E402
+from master.fmu import build  # noqa: E402
 
 TARGETS = {"human": 30.0}
 DEFAULT_TARGET = 200.0

@@ -28,7 +28,8 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import fmus_alone  # noqa: E402
-from master import build, scenario, simulation  # noqa: E402
+from master.fmu import build  # noqa: E402
+from master.cosim import scenario, simulation
 
 SCENARIO = ROOT / "scenarios" / "drilling.yaml"
 ACCURACY_RECORD = "record.variables=[human.q_H, human.hand_pose]"

@@ -13,7 +13,8 @@ import sys
 import time
 from pathlib import Path
 
-from master import build, identify, study
+from master.fmu import build
+from master.paper import identify, study
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 
@@ -74,15 +75,15 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "study":
         return study.study_command(args)
     if args.command == "report":
-        from master import report  # matplotlib and MuJoCo: only when the command runs
+        from master.paper import report  # matplotlib and MuJoCo: only when the command runs
         return report.report_command(args)
     command = {"run": _run, "variables": _variables, "validate": _validate,
                "export-ssp": _export_ssp}[args.command]
-    from master.instance import FmuError
-    from master.interface import InterfaceError
-    from master.results import ResultError
-    from master.scenario import ScenarioError
-    from master.ssp import SspError
+    from master.fmu.instance import FmuError
+    from master.fmu.interface import InterfaceError
+    from master.cosim.results import ResultError
+    from master.cosim.scenario import ScenarioError
+    from master.cosim.ssp import SspError
     try:
         return command(args)
     except (ScenarioError, InterfaceError, ResultError, SspError) as error:
@@ -104,7 +105,7 @@ def _add_set(parser: argparse.ArgumentParser) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from master import results, scenario, simulation
+    from master.cosim import results, scenario, simulation
 
     loaded = scenario.load(args.scenario, args.overrides)
     out_dir = args.out if args.out is not None else Path("results") / args.scenario.stem
@@ -139,7 +140,7 @@ def _run(args: argparse.Namespace) -> int:
 def _figures(result_file: Path) -> None:
     """The report's figures and summary for one run, beside its results (a run's figures are a
     by-product: if they cannot be made, say so and keep the results)."""
-    from master import report
+    from master.paper import report
 
     try:
         written = report.report([result_file], result_file.parent)
@@ -150,7 +151,8 @@ def _figures(result_file: Path) -> None:
 
 
 def _variables(args: argparse.Namespace) -> int:
-    from master import interface, scenario
+    from master.fmu import interface
+    from master.cosim import scenario
 
     iface = interface.read(scenario.fmu_file(args.fmu))
     print(f"{iface.model_name} ({iface.path}): {iface.model_description.description or ''}".rstrip())
@@ -178,7 +180,7 @@ def _validate(args: argparse.Namespace) -> int:
     from fmpy import simulate_fmu
     from fmpy.validation import validate_fmu
 
-    from master import scenario
+    from master.cosim import scenario
 
     names = args.fmus or list(build.source_dirs())
     failed = 0
@@ -200,7 +202,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _export_ssp(args: argparse.Namespace) -> int:
-    from master import scenario, ssp
+    from master.cosim import scenario, ssp
 
     system = scenario.bind(scenario.load(args.scenario, args.overrides))
     path = ssp.export(system, args.output)

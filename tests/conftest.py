@@ -13,7 +13,7 @@ from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2Ca
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
 from fmpy.logging import addLoggerProxy
 
-from master import build
+from master.fmu import build
 
 REFERENCE = Path(__file__).resolve().parents[1].parent / "shared" / "reference"
 

@@ -78,7 +78,7 @@ def test_the_predicted_partner_is_followed_exactly(open_fmu, internal_step):
     import mujoco
     from scipy.spatial.transform import Rotation
 
-    from master import build
+    from master.fmu import build
 
     omega, h, steps = 0.2, 1e-3, 300
     moments = {}

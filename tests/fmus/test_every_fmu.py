@@ -8,7 +8,7 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
-from master import build
+from master.fmu import build
 from tests.conftest import Fmu
 
 NAMES = list(build.source_dirs())

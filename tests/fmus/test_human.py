@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from scipy.optimize import lsq_linear, minimize
 
-from master import build
+from master.fmu import build
 
 HUMAN = build.SOURCES / "human"
 MODEL_FILE = HUMAN / "resources" / "human.xml"
@@ -351,7 +351,7 @@ def hanging_arm(model: mujoco.MjModel) -> np.ndarray:
 
 
 def test_defaults_are_the_model_files_home_posture(model):
-    from master import declaration
+    from master.fmu import declaration
     decl = declaration.load(HUMAN / "model.yaml")
     for name in ("q_H0", "q_bar", "q_Hd"):
         np.testing.assert_allclose(decl.variable(name).start, model.key_qpos[0], atol=1e-9,

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from master import build
+from master.fmu import build
 
 TEST_SOURCES = Path(__file__).resolve().parents[1] / "fmu_sources"
 DATA = Path(__file__).resolve().parent / "data"

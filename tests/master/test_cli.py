@@ -6,7 +6,8 @@ import re
 
 import pytest
 
-from master import cli, results
+from master import cli
+from master.cosim import results
 from tests.master.conftest import rewrite, two_mass
 
 

@@ -5,7 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from master import cli, results
+from master import cli
+from master.cosim import results
 
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "drilling.yaml"
 

@@ -1,0 +1,265 @@
+"""One FMU instance in a co-simulation: FMPy's FMU2Slave called through its raw FMI functions.
+
+FMPy's convenience methods build ctypes arrays on every call; in the run loop the master instead
+calls the FMI functions with value-reference arrays and value buffers made once (:class:`RealPort`).
+Every call's status is checked; a failing call raises :class:`FmuError` with the FMU's last logged
+error message, so the master can say which FMU failed, when and why.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import shutil
+import tempfile
+from ctypes import POINTER, addressof, byref, c_double, c_int, c_uint, c_void_p, cast
+from pathlib import Path
+
+import numpy as np
+from fmpy import extract
+from fmpy.fmi1 import free, calloc
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2FMUstate, fmi2False,
+                       fmi2True)
+from fmpy.logging import addLoggerProxy
+
+from master.fmu.interface import Interface, Variable
+from master.errors import RunFailure
+
+log = logging.getLogger("exocosim.fmu")
+
+STATUS_NAMES = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+
+
+class FmuError(RunFailure):
+    """An FMI call that returned Discard, Error or Fatal."""
+
+    def __init__(self, fmu: str, call: str, status: int, message: str):
+        name = STATUS_NAMES[status] if 0 <= status < len(STATUS_NAMES) else str(status)
+        detail = f": {message}" if message else ""
+        super().__init__(f"{fmu}: {call} returned {name}{detail}")
+        self.fmu, self.call, self.status, self.message = fmu, call, status, message
+
+
+class MessageLog:
+    """The FMUs' logger callback: forwards to :mod:`logging` and keeps each FMU's last error."""
+
+    def __init__(self) -> None:
+        self.last_error: dict[str, str] = {}
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(self.callbacks))  # formats the variadic message in C
+
+    def _log(self, env, instance: bytes, status: int, category: bytes, message: bytes) -> None:
+        name = instance.decode(errors="replace") if instance else "?"
+        text = message.decode(errors="replace") if message else ""
+        if status >= 2:
+            self.last_error[name] = text
+            log.error("%s: %s", name, text)
+        elif status == 1:
+            log.warning("%s: %s", name, text)
+        else:
+            log.debug("%s: %s", name, text)
+
+
+class Instance:
+    """An instantiated FMU, extracted to its own folder (so two instances share no library)."""
+
+    def __init__(self, name: str, iface: Interface, messages: MessageLog):
+        self.name = name
+        self.interface = iface
+        self.messages = messages
+        self._folder = Path(tempfile.mkdtemp(prefix=f"exocosim-{name}-"))
+        md = iface.model_description
+        cwd = os.getcwd()
+        try:
+            extract(str(iface.path), str(self._folder))
+            self.slave = FMU2Slave(guid=md.guid, unzipDirectory=str(self._folder),
+                                   modelIdentifier=md.coSimulation.modelIdentifier,
+                                   instanceName=name)
+        except Exception as error:  # FMPy raises plain exceptions for unloadable libraries
+            os.chdir(cwd)  # FMPy leaves the library's folder as working directory when it fails
+            shutil.rmtree(self._folder, ignore_errors=True)
+            raise FmuError(name, "loading the FMU", 3, str(error)) from None
+        f = self.slave._functions  # FMPy's ctypes functions with their argtypes set
+        self._get_real, self._set_real = f["fmi2GetReal"], f["fmi2SetReal"]
+        self._do_step = f["fmi2DoStep"]
+        self._get_state, self._set_state = f["fmi2GetFMUstate"], f["fmi2SetFMUstate"]
+        self._state = fmi2FMUstate()
+        self.component = None
+        self._stepping = False  # initialization done: fmi2Terminate is due before freeing
+
+    # -- life cycle --
+
+    def instantiate(self) -> None:
+        try:
+            self.slave.instantiate(callbacks=self.messages.callbacks, loggingOn=False)
+        except Exception:
+            raise FmuError(self.name, "fmi2Instantiate", 3, self._last_error()) from None
+        self.component = self.slave.component
+
+    def setup(self, start: float, stop: float) -> None:
+        self._call("fmi2SetupExperiment", self.slave.fmi2SetupExperiment, self.component,
+                   fmi2False, 0.0, start, fmi2True, stop)
+
+    def enter_initialization(self) -> None:
+        self._call("fmi2EnterInitializationMode", self.slave.fmi2EnterInitializationMode,
+                   self.component)
+
+    def exit_initialization(self) -> None:
+        self._call("fmi2ExitInitializationMode", self.slave.fmi2ExitInitializationMode,
+                   self.component)
+        self._stepping = True
+
+    def close(self) -> None:
+        """Terminate and free the instance and remove its folder; safe to call twice."""
+        if self.component is not None:
+            if self._state:
+                self.slave._functions["fmi2FreeFMUstate"](self.component, byref(self._state))
+            if self._stepping:
+                self.slave._functions["fmi2Terminate"](self.component)
+                self._stepping = False
+            self.slave.freeInstance()  # also unloads the library
+            self.component = None
+        elif self.slave is not None:
+            self.slave.freeLibrary()
+        self.slave = None
+        shutil.rmtree(self._folder, ignore_errors=True)
+
+    # -- values --
+
+    def set_values(self, variable: Variable, values: list) -> None:
+        """Set the elements of any variable (parameters before/in initialization)."""
+        vrs = variable.vrs
+        kind = variable.type
+        try:
+            if kind == "Real":
+                self.slave.setReal(vrs, values)
+            elif kind in ("Integer", "Enumeration"):
+                self.slave.setInteger(vrs, values)
+            elif kind == "Boolean":
+                self.slave.setBoolean(vrs, values)
+            else:
+                self.slave.setString(vrs, values)
+        except Exception:
+            raise FmuError(self.name, f"setting {variable.name}", 3, self._last_error()) from None
+
+    def get_values(self, variable: Variable) -> list:
+        """The elements of any variable (outside the run loop)."""
+        getter = {"Real": self.slave.getReal, "Integer": self.slave.getInteger,
+                  "Enumeration": self.slave.getInteger, "Boolean": self.slave.getBoolean,
+                  "String": self.slave.getString}[variable.type]
+        try:
+            return getter(variable.vrs)
+        except Exception:
+            raise FmuError(self.name, f"getting {variable.name}", 3, self._last_error()) from None
+
+    def real_port(self, vrs: list[int], buffer: np.ndarray) -> "RealPort":
+        """Fast get/set of Real value references into/from ``buffer`` (float64, len(vrs))."""
+        return RealPort(self, vrs, buffer)
+
+    # -- stepping and state --
+
+    def do_step(self, t: float, h: float, final: bool) -> None:
+        """One communication step; ``final`` promises no rollback before ``t`` (FMI's noSet...)."""
+        status = self._do_step(self.component, t, h, fmi2True if final else fmi2False)
+        if status > 1:
+            raise FmuError(self.name, f"fmi2DoStep(t={t:.9g}, h={h:.3g})", status, self._last_error())
+
+    def step_addresses(self) -> tuple[int, int]:
+        """Component and fmi2DoStep as C addresses (for a loop outside Python)."""
+        return self.component, cast(self._do_step, c_void_p).value
+
+    def joint_addresses(self) -> tuple[int, int, int, int]:
+        """Component, exocosimJointSystem, exocosimJointFinish as C addresses and the number of
+        coordinates, for the monolithic algorithm (fmu_sources/shared/fmu.h, "Joint steps").
+        Raises FmuError if the FMU offers no joint step."""
+        library = self.slave.dll
+        try:
+            system, finish = library.exocosimJointSystem, library.exocosimJointFinish
+            size = library.exocosimJointSize
+        except AttributeError:
+            raise FmuError(self.name, "exocosimJointSystem", 3,
+                           "the FMU offers no joint step (it is not built with joint_step: "
+                           "true), so the monolithic algorithm cannot integrate it") from None
+        size.argtypes, size.restype = [c_void_p], c_int
+        return (self.component, cast(system, c_void_p).value, cast(finish, c_void_p).value,
+                size(self.component))
+
+    def save_state(self) -> None:
+        """Keep the FMU's state (one slot, reused) for :meth:`restore_state`."""
+        status = self._get_state(self.component, byref(self._state))
+        if status > 1:
+            raise FmuError(self.name, "fmi2GetFMUstate", status, self._last_error())
+
+    def restore_state(self) -> None:
+        status = self._set_state(self.component, self._state)
+        if status > 1:
+            raise FmuError(self.name, "fmi2SetFMUstate", status, self._last_error())
+
+    # -- helpers --
+
+    def _call(self, label: str, function, *args) -> None:
+        try:
+            function(*args)
+        except Exception:
+            raise FmuError(self.name, label, 3, self._last_error()) from None
+
+    def _last_error(self) -> str:
+        return self.messages.last_error.pop(self.name, "")
+
+
+class IntegerPort:
+    """An Integer, Enumeration or Boolean variable of one instance read into a C int buffer (FMI 2.0
+    passes both fmi2Integer and fmi2Boolean as int), for a loop outside Python that records it."""
+
+    def __init__(self, instance: Instance, variable: Variable):
+        self.instance = instance
+        self.call = "fmi2GetBoolean" if variable.type == "Boolean" else "fmi2GetInteger"
+        self._get = instance.slave._functions[self.call]
+        self._vrs = (c_uint * variable.size)(*variable.vrs)
+        self._values = (c_int * variable.size)()
+
+    def addresses(self) -> tuple[int, int, int, int, int, int]:
+        """As :meth:`RealPort.addresses`, with the getter and an int buffer (and no setter)."""
+        return (self.instance.component, cast(self._get, c_void_p).value, 0,
+                addressof(self._vrs), len(self._vrs), addressof(self._values))
+
+
+class RealPort:
+    """A set of Real value references of one instance bound to a float64 buffer."""
+
+    __slots__ = ("instance", "buffer", "_component", "_vrs", "_n", "_ptr", "_get", "_set")
+
+    def __init__(self, instance: Instance, vrs: list[int], buffer: np.ndarray):
+        if buffer.dtype != np.float64 or not buffer.flags.c_contiguous or len(buffer) != len(vrs):
+            raise ValueError("a port needs a contiguous float64 buffer of one value per reference")
+        self.instance = instance
+        self.buffer = buffer
+        self._component = instance.component
+        self._vrs = (c_uint * len(vrs))(*vrs)
+        self._n = len(vrs)
+        self._ptr = buffer.ctypes.data_as(POINTER(c_double))
+        self._get = instance._get_real
+        self._set = instance._set_real
+
+    def addresses(self) -> tuple[int, int, int, int, int, int]:
+        """Component, fmi2GetReal, fmi2SetReal, value references, count and buffer as C addresses
+        (for a loop outside Python that makes the same calls)."""
+        return (self._component, cast(self._get, c_void_p).value, cast(self._set, c_void_p).value,
+                addressof(self._vrs), self._n, self.buffer.ctypes.data)
+
+    def get(self) -> None:
+        """Read the FMU's values into the buffer."""
+        status = self._get(self._component, self._vrs, self._n, self._ptr)
+        if status > 1:
+            raise FmuError(self.instance.name, "fmi2GetReal", status, self.instance._last_error())
+
+    def set(self) -> None:
+        """Send the buffer's values to the FMU."""
+        status = self._set(self._component, self._vrs, self._n, self._ptr)
+        if status > 1:
+            raise FmuError(self.instance.name, "fmi2SetReal", status, self.instance._last_error())
+

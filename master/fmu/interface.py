@@ -1,0 +1,141 @@
+"""An FMU's interface as the master sees it: its scalar variables grouped into whole vectors and matrices.
+
+The FMUs name vector and matrix elements by FMI's structured convention (``k_t[1]``, ``W[3,2]``); the
+master connects, sets and records them by base name (``k_t``, ``W``). This module reads a
+modelDescription.xml with FMPy and groups its scalars accordingly.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from fmpy import read_model_description
+from fmpy.model_description import ModelDescription
+from master.errors import UsageError
+
+_ELEMENT = re.compile(r"^(?P<base>[^\[\]]+)\[(?P<index>\d+(?:,\d+)*)\]$")
+
+
+class InterfaceError(UsageError):
+    """An FMU file that cannot be read or whose variables cannot be grouped."""
+
+
+@dataclass
+class Variable:
+    """A scalar, vector or matrix variable of an FMU, by base name."""
+
+    name: str
+    type: str                  # Real | Integer | Boolean | String | Enumeration
+    causality: str
+    variability: str
+    shape: tuple[int, ...]     # () scalar, (n,) vector, (rows, cols) matrix
+    vrs: list[int]             # value references of the elements, row-major
+    start: list | None         # start values of the elements (None where the FMU gives none)
+    unit: str
+    description: str
+    items: list[str] = field(default_factory=list)  # Enumeration item names; item k has value k+1
+    feedthrough: bool = False  # an output that depends directly on inputs
+
+    @property
+    def size(self) -> int:
+        return len(self.vrs)
+
+    def element_names(self) -> list[str]:
+        """Names of the elements as in the FMU (and as result columns get them)."""
+        if not self.shape:
+            return [self.name]
+        return [f"{self.name}[{','.join(str(i + 1) for i in idx)}]" for idx in np.ndindex(*self.shape)]
+
+    def shape_text(self) -> str:
+        return "scalar" if not self.shape else "x".join(map(str, self.shape))
+
+
+@dataclass
+class Interface:
+    """The variables and identity of one FMU file."""
+
+    path: Path
+    model_description: ModelDescription
+    variables: dict[str, Variable]
+
+    @property
+    def guid(self) -> str:
+        return self.model_description.guid
+
+    @property
+    def model_name(self) -> str:
+        return self.model_description.modelName
+
+    def by_causality(self, *causalities: str) -> list[Variable]:
+        return [v for v in self.variables.values() if v.causality in causalities]
+
+    def identity(self) -> dict:
+        """What identifies the FMU in a result's metadata."""
+        md = self.model_description
+        return {"path": str(self.path), "model_name": md.modelName, "guid": md.guid,
+                "version": md.version, "generation_tool": md.generationTool,
+                "sha256": hashlib.sha256(self.path.read_bytes()).hexdigest()}
+
+
+def read(path: Path) -> Interface:
+    """Read the interface of an FMU file."""
+    path = Path(path)
+    if not path.is_file():
+        raise InterfaceError(f"FMU file not found: {path}")
+    try:
+        md = read_model_description(str(path), validate=False)
+    except Exception as error:  # FMPy raises plain exceptions for broken archives and XML
+        raise InterfaceError(f"{path}: not a readable FMU ({error})") from None
+    if md.coSimulation is None:
+        raise InterfaceError(f"{path}: not a Co-Simulation FMU")
+    return Interface(path=path, model_description=md, variables=_group(md, path))
+
+
+def _group(md: ModelDescription, path: Path) -> dict[str, Variable]:
+    depends = {u.variable.name: u.dependencies for u in md.outputs}
+    groups: dict[str, list[tuple[tuple[int, ...], object]]] = {}
+    for sv in md.modelVariables:
+        match = _ELEMENT.match(sv.name)
+        base, index = (match["base"], tuple(int(i) for i in match["index"].split(","))) if match \
+            else (sv.name, ())
+        groups.setdefault(base, []).append((index, sv))
+    variables = {}
+    for base, elements in groups.items():
+        elements.sort(key=lambda e: e[0])
+        indices = [e[0] for e in elements]
+        shape = tuple(max(i[d] for i in indices) for d in range(len(indices[0])))
+        if indices != [tuple(i + 1 for i in idx) for idx in np.ndindex(*shape)]:
+            raise InterfaceError(f"{path}: elements of {base!r} do not form a full {shape} array")
+        first = elements[0][1]
+        svs = [e[1] for e in elements]
+        if len({(sv.type, sv.causality) for sv in svs}) != 1:
+            raise InterfaceError(f"{path}: elements of {base!r} differ in type or causality")
+        declared = first.declaredType
+        unit = first.unit or (declared.unit if declared is not None else None) or ""
+        items = [item.name for item in declared.items] if first.type == "Enumeration" and declared \
+            else []
+        starts = [_start(sv) for sv in svs]
+        feedthrough = first.causality == "output" and any(
+            depends.get(sv.name) is None or len(depends.get(sv.name)) > 0 for sv in svs)
+        variables[base] = Variable(
+            name=base, type=first.type, causality=first.causality, variability=first.variability,
+            shape=shape, vrs=[sv.valueReference for sv in svs],
+            start=None if any(s is None for s in starts) else starts, unit=unit,
+            description=first.description or "", items=items, feedthrough=feedthrough)
+    return variables
+
+
+def _start(sv) -> object:
+    if sv.start is None:
+        return None
+    if sv.type == "Real":
+        return float(sv.start)
+    if sv.type in ("Integer", "Enumeration"):
+        return int(sv.start)
+    if sv.type == "Boolean":
+        return sv.start in ("true", "1", True)
+    return sv.start

@@ -1,0 +1,80 @@
+"""``exocosim identify``: make the drilling demonstration and identify its kinematic synergies.
+
+Writes the tables and the synergy file of master/demonstration.py (by default into scenarios/data/)
+and prints how closely the inverse kinematics of the exoskeleton and of the human followed the path
+and what s the PCA chose. The default variance share, 99 %, gives s = 2 (the paper's): with s = 1
+(98.6 % on the current model) the reconstructed postures put the hand up to 26 mm off the path, with
+s = 2 up to 12 mm.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from master.paper.drilling_path import DrillingPath
+
+DEFAULT_THRESHOLD = 0.99
+DEFAULT_DT = 0.01
+EXIT_OK, EXIT_USAGE = 0, 2
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``exocosim identify``."""
+    defaults = DrillingPath(rest_position=(0.0, 0.0, 0.0))
+    parser.add_argument("--model", type=Path, default=None,
+                        help="human MJCF model (default: fmu_sources/human/resources/human.xml)")
+    parser.add_argument("--output", type=Path, default=None,
+                        help="folder for the tables and the synergy file (default: scenarios/data)")
+    parser.add_argument("--threshold", type=float, default=DEFAULT_THRESHOLD,
+                        help="share of the joint variance the synergies must explain "
+                             f"(default {DEFAULT_THRESHOLD})")
+    parser.add_argument("--dt", type=float, default=DEFAULT_DT,
+                        help=f"sample time of the trajectory [s] (default {DEFAULT_DT})")
+    parser.add_argument("--contact-offset", type=float, nargs=3, metavar=("X", "Y", "Z"),
+                        default=defaults.contact_offset,
+                        help="hand position at wall contact relative to rest [m] "
+                             f"(default {' '.join(map(str, defaults.contact_offset))})")
+    parser.add_argument("--depth", type=float, default=defaults.depth,
+                        help=f"drilling depth [m] (default {defaults.depth})")
+
+
+def identify_command(args: argparse.Namespace) -> int:
+    """Run ``exocosim identify``; returns the exit code."""
+    import numpy as np
+
+    from master.paper import demonstration  # imports MuJoCo: only when the command runs
+
+    model = args.model or demonstration.DEFAULT_MODEL
+    output = args.output or demonstration.DEFAULT_OUTPUT
+    try:
+        demo, synergies = demonstration.identify(model, output, args.threshold, args.dt,
+                                                 contact_offset=tuple(args.contact_offset),
+                                                 depth=args.depth)
+    except ValueError as error:  # a bad model file or parameter: the user's to fix
+        print(f"exocosim identify: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    s = synergies.s
+    print(f"exoskeleton: handle within {demo.handle_position_error.max() * 1000:.4f} mm of the path, "
+          f"the hand turning with it by up to "
+          f"{np.degrees(demonstration.max_rotation(demo.hand_orientation)):.1f} deg")
+    print(f"demonstration: {output / demonstration.DEMO_FILE} ({demo.times.size} samples, hand "
+          f"within {demo.position_error.max() * 1000:.2f} mm and "
+          f"{np.degrees(demo.orientation_error.max()):.2f} deg of the path)")
+    print(f"latent trajectory: {output / demonstration.LATENT_FILE}")
+    print(f"synergies: {output / demonstration.SYNERGY_FILE}: s = {s} explains "
+          f"{synergies.cumulative[s - 1]:.2%} of the variance (threshold {args.threshold:.0%}); "
+          f"RMS reconstruction error {np.degrees(synergies.rmse[s - 1]):.3f} deg")
+    return EXIT_OK
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m master.paper.identify``, the same as ``exocosim identify``."""
+    parser = argparse.ArgumentParser(prog="exocosim identify", description=__doc__.splitlines()[0])
+    add_arguments(parser)
+    return identify_command(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,361 @@
+"""``exocosim report``: the figures and summary of the paper's evaluation from result files.
+
+PNG figures equivalent to the paper's (Kuehn et al. 2018):
+
+- ``fig06_coupling_stiffness.png``: offset H_c - E_c over time and its peak vs. the coupling stiffness;
+- ``fig08_pca.png``: explained variance and reconstruction error of the synergies for s = 1..12;
+- ``fig09_latent_tracking.png``: q_L desired and simulated, the drilling windows shaded, the process wrench;
+- ``fig10_muscle_effort.png``: ξ per muscle for the assistance / process combinations (eq. 16);
+- ``fig11_joint_angles.png``: the 12 joint angles of the demonstration, latent and joint-space control;
+
+and ``summary.md`` with the numbers. Each figure is drawn from those of the given runs it needs
+(master/analysis.py recognises them), so a single latent-control run already gives Fig. 8, 9, 10, 11.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only, no display
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from master.paper import analysis  # noqa: E402
+from master.paper.analysis import AnalysisError, Run  # noqa: E402
+from master.paper.demonstration import DEFAULT_MODEL, SYNERGY_FILE  # noqa: E402
+from master.paper.synergies import Synergies  # noqa: E402
+
+PAPER_K_T = 5000.0                  # N/m, the paper's translational coupling stiffness (Fig. 6)
+PAPER_K_R = np.degrees(2860.0)      # N m/rad: 2.86 kN m/deg, its rotational stiffness
+DPI = 120
+SHADE = dict(color="0.85", zorder=0)   # drilling windows
+EXIT_OK, EXIT_USAGE = 0, 2
+
+# The four runs of Fig. 10, all under latent-space control: (exoskeleton, process wrench) -> label.
+EFFORT_CASES = {
+    (True, True): ("exoskeleton, process wrench", "C0"),
+    (True, False): ("exoskeleton, no process wrench", "C9"),
+    (False, True): ("no exoskeleton, process wrench", "C3"),
+    (False, False): ("no exoskeleton, no process wrench", "C1"),
+}
+
+
+# ---- which runs -----------------------------------------------------------------------------------
+
+def pick(runs: list[Run], controller: str, exoskeleton: bool, process: bool) -> Run | None:
+    """The first run of a kind, or None."""
+    return next((r for r in runs if r.controller == controller and r.exoskeleton == exoskeleton
+                 and r.process == process), None)
+
+
+def main_run(runs: list[Run]) -> Run | None:
+    """The run Fig. 9 shows: latent-space control, preferably with exoskeleton and process wrench."""
+    return (pick(runs, "latent", True, True) or pick(runs, "latent", False, True)
+            or next((r for r in runs if r.controller == "latent"), None))
+
+
+def effort_cases(runs: list[Run]) -> dict[tuple[bool, bool], Run]:
+    """The latent-control runs of Fig. 10 that are present, by (exoskeleton, process)."""
+    cases = {key: pick(runs, "latent", *key) for key in EFFORT_CASES}
+    return {key: run for key, run in cases.items() if run is not None}
+
+
+def muscle_names(count: int) -> list[str]:
+    """Names of the human model's muscle elements (its tendons, in the FMU's order)."""
+    import mujoco
+
+    try:
+        model = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
+        names = [model.tendon(i).name for i in range(model.ntendon)]
+    except ValueError:
+        names = []
+    return names if len(names) == count else [f"muscle {i + 1}" for i in range(count)]
+
+
+def _shade(ax, windows) -> None:
+    for start, end in windows:
+        ax.axvspan(start, end, **SHADE)
+
+
+def _save(fig, path: Path) -> Path:
+    fig.savefig(path, dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+# ---- figures ----------------------------------------------------------------------------------------
+
+def figure_stiffness(runs: list[Run], path: Path) -> Path:
+    """Fig. 6: |H_c - E_c| over time per stiffness, and the peak offsets vs. stiffness."""
+    runs = sorted(runs, key=lambda r: analysis.stiffness(r)[0])
+    k_t, k_r = np.array([analysis.stiffness(r) for r in runs]).T
+    peaks = [analysis.coupling_peaks(r, analysis.motion_start(r)) for r in runs]
+    fig = plt.figure(figsize=(11, 7.5))
+    top = fig.add_subplot(2, 1, 1)
+    for run, kt, kr in zip(runs, k_t, k_r):
+        offset = np.linalg.norm(run.vector("coupling.r"), axis=1)
+        top.plot(run.time, 1000 * offset, label=f"k_t = {kt:.3g} N/m, k_r = {kr:.3g} N m/rad")
+    top.set(xlabel="time [s]", ylabel="|H_c - E_c| [mm]", yscale="log", ylim=(1e-3, None),
+            title="Offset between hand and handle while the hand moves 10 cm along y and back")
+    top.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="stiffness")
+    top.grid(True, which="both", alpha=0.3)
+    left, right = fig.add_subplot(2, 2, 3), fig.add_subplot(2, 2, 4)
+    left.loglog(k_t, [1000 * p.offset for p in peaks], "o-")
+    left.set(xlabel="translational stiffness k_t [N/m]", ylabel="peak |H_c - E_c| while moving [mm]")
+    right.loglog(k_r, [np.degrees(p.rotation) for p in peaks], "s-", color="C1")
+    right.set(xlabel="rotational stiffness k_r [N m/rad]",
+              ylabel="peak relative rotation while moving [deg]")
+    for ax, paper in ((left, PAPER_K_T), (right, PAPER_K_R)):
+        ax.axvline(paper, color="0.4", linestyle="--", label="the paper's")
+        ax.legend(fontsize=8)
+        ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def figure_pca(synergies: Synergies, path: Path) -> Path:
+    """Fig. 8: variance share per direction, cumulative share and reconstruction error vs. s."""
+    s_values = np.arange(1, synergies.explained.size + 1)
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    ax.bar(s_values, 100 * synergies.explained, color="C0", alpha=0.6, label="variance of direction s")
+    ax.plot(s_values, 100 * synergies.cumulative, "o-", color="C0", label="cumulative variance")
+    ax.axhline(100 * synergies.threshold, color="C0", linestyle=":",
+               label=f"threshold {100 * synergies.threshold:g} %")
+    ax.axvline(synergies.s, color="0.5", linewidth=0.8)
+    ax.set(xlabel="latent dimension s", ylabel="explained variance [%]", ylim=(0, 105),
+           xticks=s_values, title=f"PCA of the drilling demonstration: s = {synergies.s} chosen")
+    error_ax = ax.twinx()
+    error_ax.semilogy(s_values, np.degrees(synergies.rmse), "s--", color="C3",
+                      label="RMS reconstruction error")
+    error_ax.set_ylabel("RMS reconstruction error [deg]", color="C3")
+    error_ax.set_ylim(bottom=1e-4)   # smaller errors are rounding: below the plot
+    handles, labels = ax.get_legend_handles_labels()
+    more_handles, more_labels = error_ax.get_legend_handles_labels()
+    ax.legend(handles + more_handles, labels + more_labels, loc="upper center",
+              bbox_to_anchor=(0.5, -0.14), ncol=4, fontsize=8)
+    return _save(fig, path)
+
+
+def figure_latent_tracking(run: Run, s: int, path: Path) -> Path:
+    """Fig. 9: the latent coordinates, desired and simulated, and the process wrench."""
+    desired = analysis.table_at(run.table_file("human.q_Ld"), "q_L", run.time)[:, :s]
+    actual = run.vector("human.q_L")[:, :s]
+    windows = analysis.drilling_windows(run) if run.process else []
+    fig, axes = plt.subplots(s + 1, 1, figsize=(9, 2.2 * (s + 1)), sharex=True)
+    for i, ax in enumerate(axes[:s]):
+        _shade(ax, windows)
+        ax.plot(run.time, desired[:, i], "k--", label="desired q_L,d")
+        ax.plot(run.time, actual[:, i], color="C0", label="simulated q_L")
+        ax.set_ylabel(f"q_L,{i + 1} [rad]")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[0].set_title(f"Latent coordinates under latent-space control, {run.conditions}\n"
+                      "(grey: drilling, from wall contact t1 to full depth t2)", fontsize=10)
+    wrench = run.vector("process.F_Ee")
+    ax = axes[-1]
+    _shade(ax, windows)
+    # The components that act (world frame; by default along the drilling direction x).
+    for k, (name, unit, color) in enumerate([("F", "N", "C2"), ("M", "N m", "C4")]):
+        for a, axis in enumerate("xyz"):
+            component = wrench[:, 3 * k + a]
+            if np.abs(component).max() > 1e-9:
+                ax.plot(run.time, component, color=color, linestyle="-:--"[a],
+                        label=f"{'force' if name == 'F' else 'moment'} {name}_{axis} [{unit}]")
+    ax.set(xlabel="time [s]", ylabel="process wrench [N, N m]")
+    ax.legend(fontsize=8, loc="lower right")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def figure_effort(cases: dict[tuple[bool, bool], Run], path: Path) -> Path:
+    """Fig. 10: ξ per muscle for each assistance / process combination present."""
+    keys = [key for key in EFFORT_CASES if key in cases]
+    efforts = {key: analysis.effort(cases[key]) for key in keys}
+    names = muscle_names(efforts[keys[0]].size)
+    width = 0.8 / len(keys)
+    x = np.arange(len(names))
+    fig, ax = plt.subplots(figsize=(16, 5))
+    for k, key in enumerate(keys):
+        label, colour = EFFORT_CASES[key]
+        ax.bar(x + (k - (len(keys) - 1) / 2) * width, efforts[key], width, color=colour,
+               label=f"{label}: total {efforts[key].sum():.1f} s")
+    ax.set_xticks(x, names, rotation=70, ha="right", fontsize=8)
+    ax.set(ylabel="muscle effort ξ = ∫ u dt [s]", xlim=(-0.6, len(names) - 0.4))
+    duration = cases[keys[0]].time[-1]
+    ax.set_title(f"Muscle effort per muscle over the {duration:g} s drilling task "
+                 "(latent-space control)", pad=36)
+    ax.legend(fontsize=9, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=len(keys),
+              frameon=False)
+    ax.grid(True, axis="y", alpha=0.3)
+    return _save(fig, path)
+
+
+def figure_joints(controllers: dict[str, Run], joints: list[str], path: Path) -> Path:
+    """Fig. 11: the 12 joint angles, demonstrated and under each controller."""
+    reference = next(iter(controllers.values()))
+    demo_time, demo = analysis.table(analysis.demonstration_file(reference), "q_demo")
+    windows = analysis.drilling_windows(reference) if reference.process else []
+    fig, axes = plt.subplots(3, 4, figsize=(15, 8), sharex=True)
+    for j, ax in enumerate(axes.flat):
+        _shade(ax, windows)
+        ax.plot(demo_time, np.degrees(demo[:, j]), "k--", linewidth=1.2, label="q_H,demo")
+        for (controller, run), colour in zip(controllers.items(), ("C0", "C1")):
+            ax.plot(run.time, np.degrees(run.vector("human.q_H")[:, j]), color=colour,
+                    linewidth=1, label=f"q_H,{controller[0].upper()} ({controller}-space control)")
+        ax.set_title(joints[j], fontsize=10)
+        ax.grid(True, alpha=0.3)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("angle [deg]")
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.tight_layout(rect=(0, 0, 1, 0.91))   # room above for the title and the legend
+    fig.suptitle(f"Joint angles ({reference.conditions}; grey: drilling)", y=0.99)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.955), ncol=3)
+    return _save(fig, path)
+
+
+# ---- summary ----------------------------------------------------------------------------------------
+
+def _table(header: list[str], rows: list[list[str]]) -> list[str]:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    return lines + ["| " + " | ".join(row) + " |" for row in rows]
+
+
+def summary(runs: list[Run], failed: list[Run], synergies: Synergies | None) -> str:
+    """The summary markdown: synergies, tracking, effort and the coupling."""
+    lines = ["# Drilling study: summary", ""]
+    if failed:
+        lines += ["**Runs that did not complete** (left out below):", ""]
+        lines += [f"- {r.name}: {r.result.status}: {r.result.message}" for r in failed] + [""]
+    if synergies is not None:
+        s = synergies.s
+        lines += ["## Synergies (Fig. 8)", "",
+                  f"s = {s} latent dimensions explain {100 * synergies.cumulative[s - 1]:.2f} % of the "
+                  f"joint variance (threshold {100 * synergies.threshold:g} %); RMS reconstruction "
+                  f"error {np.degrees(synergies.rmse[s - 1]):.3f} deg. The paper finds s = 2.", ""]
+    return "\n".join(lines + _tracking_section(runs, synergies) + _effort_section(runs)
+                     + _coupling_section(runs)) + "\n"
+
+
+def _tracking_section(runs: list[Run], synergies: Synergies | None) -> list[str]:
+    rows = []
+    for run in runs:
+        if run.controller not in ("latent", "joint"):
+            continue
+        error = analysis.joint_errors(run)
+        latent = "-"
+        if run.controller == "latent" and synergies is not None:
+            per_axis = analysis.rms(analysis.latent_errors(run, synergies.s), axis=0)
+            latent = ", ".join(f"{np.degrees(e):.3f}" for e in per_axis)
+        rows.append([run.name, run.label, f"{np.degrees(analysis.rms(error)):.3f}",
+                     f"{np.degrees(np.max(np.abs(error))):.3f}", latent])
+    if not rows:
+        return []
+    return ["## Tracking of the demonstration (Fig. 9, 11)", "",
+            *_table(["run", "configuration", "joint RMSE [deg]", "largest joint error [deg]",
+                     "RMS error of q_L,1..s [deg]"], rows), ""]
+
+
+def _effort_section(runs: list[Run]) -> list[str]:
+    cases = effort_cases(runs)
+    if not cases:
+        return []
+    efforts = {key: analysis.effort(run) for key, run in cases.items()}
+    totals = {key: float(xi.sum()) for key, xi in efforts.items()}
+    lines = ["## Muscle effort ξ = ∫ u dt (eq. 16, Fig. 10)", "",
+             *_table(["configuration (latent-space control)", "run", "total ξ, 42 muscles [s]"],
+                     [[EFFORT_CASES[k][0], cases[k].name, f"{totals[k]:.2f}"] for k in cases]), ""]
+    for process in (True, False):
+        if (True, process) in totals and (False, process) in totals:
+            change = analysis.reduction(totals[(False, process)], totals[(True, process)])
+            lines.append(f"- With the exoskeleton the total effort is {abs(change):.1f} % "
+                         f"{'lower' if change > 0 else 'higher'} than without "
+                         f"({'with' if process else 'without'} the process wrench).")
+    for exoskeleton in (True, False):
+        if (exoskeleton, True) in totals and (exoskeleton, False) in totals:
+            change = totals[(exoskeleton, True)] - totals[(exoskeleton, False)]
+            lines.append(f"- The process wrench changes the total effort by {change:+.3f} s "
+                         f"({100 * change / totals[(exoskeleton, False)]:+.2f} %) "
+                         f"{'with' if exoskeleton else 'without'} the exoskeleton.")
+    names = muscle_names(next(iter(efforts.values())).size)
+    rows = [[name] + [f"{efforts[k][i]:.3f}" for k in cases] for i, name in enumerate(names)]
+    return lines + ["", "ξ per muscle [s]:", "",
+                    *_table(["muscle"] + [EFFORT_CASES[k][0] for k in cases], rows), ""]
+
+
+def _coupling_section(runs: list[Run]) -> list[str]:
+    coupled = [r for r in runs if "coupling.r[1]" in r.frame and "coupling.F_Hc[1]" in r.frame]
+    if not coupled:
+        return []
+    sweep = sorted((r for r in coupled if r.is_stiffness_run), key=lambda r: analysis.stiffness(r)[0])
+    coupled = [r for r in coupled if not r.is_stiffness_run] + sweep
+    rows = []
+    for run in coupled:
+        p = analysis.coupling_peaks(run, analysis.motion_start(run) if run.is_stiffness_run else 0.0)
+        try:
+            stiffness = "{:.4g} / {:.4g}".format(*analysis.stiffness(run))
+        except AnalysisError:
+            stiffness = "the coupling FMU's defaults"
+        rows.append([run.name, stiffness, f"{1000 * p.offset:.3f}", f"{np.degrees(p.rotation):.4f}",
+                     f"{p.force:.2f}", f"{p.moment:.3f}"])
+    lines = ["## Coupling H_c - E_c (eq. 13-14, Fig. 6)", "",
+             "Peaks over the run; for the stiffness study from when the hand starts to move.", "",
+             *_table(["run", "k_t [N/m] / k_r [N m/rad]", "peak offset [mm]", "peak rotation [deg]",
+                      "peak force [N]", "peak moment [N m]"], rows), ""]
+    if len(sweep) > 1:
+        offsets = [analysis.coupling_peaks(r, analysis.motion_start(r)).offset for r in sweep]
+        falls = all(b < a for a, b in zip(offsets, offsets[1:]))
+        lines += [f"Coupling-stiffness study ({len(sweep)} stiffnesses): the peak offset "
+                  f"{'falls monotonically' if falls else 'does NOT fall monotonically'} as the "
+                  "stiffness rises.", ""]
+    return lines
+
+
+# ---- the whole report -------------------------------------------------------------------------------
+
+def report(paths: list[Path], out_dir: Path) -> list[Path]:
+    """Write every figure the given results allow, and the summary, into ``out_dir``."""
+    loaded = [analysis.load_run(p) for p in paths]
+    runs = [r for r in loaded if r.result.completed]
+    failed = [r for r in loaded if not r.result.completed]
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    sweep = [r for r in runs if r.is_stiffness_run]
+    if sweep:
+        written.append(figure_stiffness(sweep, out_dir / "fig06_coupling_stiffness.png"))
+    main = main_run(runs)
+    synergies = Synergies.load(main.table_file("human.q_Ld").parent / SYNERGY_FILE) if main else None
+    if main:
+        written.append(figure_pca(synergies, out_dir / "fig08_pca.png"))
+        written.append(figure_latent_tracking(main, synergies.s, out_dir / "fig09_latent_tracking.png"))
+    cases = effort_cases(runs)
+    if cases:
+        written.append(figure_effort(cases, out_dir / "fig10_muscle_effort.png"))
+    if main:
+        controllers = {"latent": main}
+        joint = pick(runs, "joint", main.exoskeleton, main.process)
+        if joint:
+            controllers["joint"] = joint
+        written.append(figure_joints(controllers, synergies.joints, out_dir / "fig11_joint_angles.png"))
+    summary_path = out_dir / "summary.md"
+    summary_path.write_text(summary(runs, failed, synergies))
+    return written + [summary_path]
+
+
+def report_command(args: argparse.Namespace) -> int:
+    """Run ``exocosim report``; returns the exit code."""
+    from master.cosim.results import ResultError
+
+    try:
+        for path in report(args.results, args.out or args.results[0].parent):
+            print(f"wrote {path}")
+    except (ResultError, AnalysisError, ValueError) as error:
+        print(f"exocosim report: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    return EXIT_OK

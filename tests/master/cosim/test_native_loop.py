@@ -1,0 +1,125 @@
+"""master.cosim.native_loop: the C run loop gives the Python loop's numbers, errors and statistics.
+
+Both loops make the same FMI calls with the same values in the same order, so every recorded FMU
+value must agree to the last bit; a loop that skipped an exchange, stepped in another order,
+interpolated a table differently or recorded at other times would not. Only the power-bond
+columns may differ in rounding (a dot product summed in another order).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from master.cosim import native_loop, scenario, simulation
+from tests.master.conftest import two_mass
+
+ROOT = Path(__file__).resolve().parents[3]
+DRILLING = ROOT / "scenarios" / "drilling.yaml"
+DRILLING_SHORT = ["stop=0.3", "record.interval=0.01", "record.variables=[human.q_H, "
+                  "human.hand_pose, exoskeleton.q_E, coupling.F_Hc, process.F_Ee]"]
+SAME_STATISTICS = ("steps", "iterations_total", "iterations_max", "simulated_time", "step_min",
+                   "step_max")
+
+
+def both_loops(path: Path, overrides: list[str]) -> tuple:
+    overrides = ["algorithm.name=gauss_seidel", *overrides]
+    runs = []
+    for native in ("true", "false"):
+        system = scenario.bind(scenario.load(path, [*overrides, f"algorithm.native={native}"]))
+        runs.append(simulation.run(system))
+    assert [r.statistics["loop"] for r in runs] == ["native", "python"]
+    return tuple(runs)
+
+
+def assert_same(native, python) -> None:
+    assert native.status == python.status
+    assert native.message == python.message
+    assert list(native.frame.columns) == list(python.frame.columns)
+    assert len(native.frame) == len(python.frame) > 0
+    bonds = [c for c in native.frame.columns if c.startswith("master.")]
+    fmu_columns = [c for c in native.frame.columns if c not in bonds]
+    np.testing.assert_array_equal(native.frame[fmu_columns].to_numpy(),
+                                  python.frame[fmu_columns].to_numpy())
+    np.testing.assert_allclose(native.frame[bonds].to_numpy(), python.frame[bonds].to_numpy(),
+                               rtol=1e-12, atol=1e-12)
+    for key in SAME_STATISTICS:
+        assert native.statistics[key] == python.statistics[key], key
+    for key in ("energy_residual", "energy_residual_abs", "power_residual_max"):
+        assert native.statistics[key] == pytest.approx(python.statistics[key], rel=1e-12, abs=1e-14)
+
+
+def test_the_paper_scenario_runs_the_same_in_c_and_in_python():
+    native, python = both_loops(DRILLING, DRILLING_SHORT)
+    assert native.completed, native.message
+    assert_same(native, python)
+    # The run moves: the hand travels, the coupling carries force.
+    assert np.ptp(native.vector("human.hand_pose")[:, :3], axis=0).max() > 1e-4
+    assert np.abs(native.vector("coupling.F_Hc")).max() > 0.1
+
+
+def test_booleans_are_recorded_as_the_python_loop_records_them():
+    # the process drills from 0.1 to 0.2 s (its Boolean `drilling` switches on and off)
+    windows = ["process.t_contact=[0.1, 6, 7, 8, 9, 10, 11, 12]",
+               "process.t_depth=[0.2, 6.5, 7.5, 8.5, 9.5, 10.5, 11.5, 12.5]",
+               "record.variables=[human.q_H, process.drilling, coupling.near_singularity, coupling]"]
+    native, python = both_loops(DRILLING, ["stop=0.3", *windows])
+    assert native.completed, native.message
+    assert_same(native, python)
+    assert sorted(np.unique(native.frame["process.drilling"])) == [0.0, 1.0]
+
+
+@pytest.mark.parametrize("overrides", [
+    ["record.interval=0.0015"],          # off the step: the first step at or after each point
+    ["stop=0.2005"],                     # a last, shorter step
+    ["b.fail_time=0.3"],                 # an FMU fails mid-run: the same message, rows so far
+])
+def test_two_masses_run_the_same_in_c_and_in_python(write_scenario, overrides):
+    native, python = both_loops(write_scenario(two_mass(stop=0.5)), overrides)
+    assert_same(native, python)
+
+
+def test_a_failure_names_the_fmu_and_the_time(write_scenario):
+    native, _ = both_loops(write_scenario(two_mass()), ["b.fail_time=0.3"])
+    assert native.status == "failed"
+    assert "b: fmi2DoStep(t=0.3" in native.message and "failing on purpose" in native.message
+
+
+def test_divergence_is_caught_with_the_python_loop_message(write_scenario):
+    """Gauss-Seidel on a spring so stiff that it oscillates explosively at this step."""
+    native, python = both_loops(write_scenario(two_mass(step=0.01, stop=5.0)), ["spring.k=1e9"])
+    assert native.status == "failed" and "diverged" in native.message
+    assert_same(native, python)
+
+
+def test_rows_beyond_the_preallocation_are_kept(write_scenario, monkeypatch):
+    monkeypatch.setattr(simulation, "_PREALLOCATED_VALUES", 1)  # 1024 rows, then the array grows
+    native, python = both_loops(write_scenario(two_mass(stop=3.0)), [])
+    assert len(native.frame) == 3001
+    assert_same(native, python)
+
+
+def test_the_python_loop_runs_what_the_c_loop_does_not(write_scenario):
+    def applies(overrides: list[str]) -> bool:
+        data = two_mass(algorithm={"name": "gauss_seidel"})
+        return native_loop.applies(scenario.bind(scenario.load(write_scenario(data), overrides)))
+
+    assert applies([])
+    assert not applies(["algorithm.native=false"])
+    assert not applies(["algorithm.name=jacobi"])
+    assert not applies(["algorithm.name=iterative"])
+    assert not applies(["algorithm.adaptive={min_step: 1e-4, max_step: 1e-2}"])
+
+
+def test_without_a_c_compiler_the_python_loop_runs(write_scenario, monkeypatch, caplog):
+    monkeypatch.setattr(native_loop, "_library", None)
+    monkeypatch.setattr(native_loop, "_compile_failed", False)
+    monkeypatch.setattr(native_loop, "CFLAGS", [*native_loop.CFLAGS, "-DVERSION_NOT_BUILT_YET"])
+    monkeypatch.setenv("CC", "no-such-compiler")
+    system = scenario.bind(scenario.load(write_scenario(two_mass(algorithm={"name": "gauss_seidel"}))))
+    with caplog.at_level("WARNING", logger="exocosim.native_loop"):
+        result = simulation.run(system)
+    assert result.completed and result.statistics["loop"] == "python"
+    assert "could not be compiled" in caplog.text

@@ -1,0 +1,125 @@
+"""Scenario files: extends and overrides, mapping values onto FMU variables, Fig. 4 defaults."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from master.cosim import scenario
+from master.paper import topology
+from master.fmu.interface import Variable
+from master.cosim.scenario import ScenarioError
+from tests.master.conftest import two_mass
+
+
+def matrix(rows: int, cols: int) -> Variable:
+    return Variable(name="W", type="Real", causality="parameter", variability="fixed",
+                    shape=(rows, cols), vrs=list(range(1, rows * cols + 1)), start=None, unit="1",
+                    description="")
+
+
+def test_extends_merges_mappings_replaces_lists_and_null_deletes(write_scenario, tmp_path):
+    base = write_scenario(two_mass(), "base.yaml")
+    (tmp_path / "variant").mkdir()
+    variant = tmp_path / "variant" / "stiff.yaml"
+    variant.write_text(
+        "extends: ../base.yaml\n"
+        "parameters:\n  spring: {k: 500.0}\n  b: null\n"
+        "record: {variables: [a.x]}\n"
+        "stop: 0.5\n")
+    loaded = scenario.load(variant)
+    assert loaded.parameters["spring"] == {"k": 500.0, "d": 1.0}
+    assert "b" not in loaded.parameters
+    assert loaded.parameters["a"]["m"] == 1.0
+    assert loaded.stop == 0.5 and loaded.step == 1e-3
+    assert loaded.record.variables == ["a.x"]
+    # the FMU paths of the base stay relative to the base file
+    assert scenario.load(base).fmus == loaded.fmus
+
+
+def test_extends_cycle_is_reported(tmp_path):
+    (tmp_path / "one.yaml").write_text("extends: two.yaml\n")
+    (tmp_path / "two.yaml").write_text("extends: one.yaml\n")
+    with pytest.raises(ScenarioError, match="circular extends chain"):
+        scenario.load(tmp_path / "one.yaml")
+
+
+def test_overrides_set_parameters_and_scenario_keys(write_scenario):
+    path = write_scenario(two_mass())
+    loaded = scenario.load(path, ["spring.k=250", "a.x0=[1, 2, 3]", "algorithm.name=iterative",
+                                  "stop=0.25"])
+    assert loaded.parameters["spring"]["k"] == 250
+    assert loaded.parameters["a"]["x0"] == [1, 2, 3]
+    assert loaded.algorithm.name == "iterative" and loaded.stop == 0.25
+    with pytest.raises(ScenarioError, match="neither an FMU"):
+        scenario.load(path, ["nothing.k=1"])
+
+
+def test_values_map_onto_scalar_elements(write_scenario):
+    system = scenario.bind(scenario.load(write_scenario(two_mass()), ["b.mode=fixed"]))
+    values = {str(s.port): s.values for s in system.settings}
+    assert values["a.x0"] == [0.1, 0.0, -0.05]
+    assert values["b.mode"] == [2]  # Enumeration item 'fixed' is value 2
+    x0 = system.interfaces["a"].variables["x0"]
+    assert x0.element_names() == ["x0[1]", "x0[2]", "x0[3]"]
+
+
+def test_matrices_are_row_major_and_shapes_are_checked():
+    assert scenario.convert(matrix(2, 3), [[1, 2, 3], [4, 5, 6]], "p", "s.yaml") == \
+        [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    assert matrix(2, 3).element_names()[:4] == ["W[1,1]", "W[1,2]", "W[1,3]", "W[2,1]"]
+    with pytest.raises(ScenarioError, match="needs a list of 2 rows of 3 values, got 2 rows of 2"):
+        scenario.convert(matrix(2, 3), [[1, 2], [3, 4]], "p", "s.yaml")
+    with pytest.raises(ScenarioError, match="a single value"):
+        scenario.convert(matrix(2, 3), 1.0, "p", "s.yaml")
+    with pytest.raises(ScenarioError, match="takes numbers"):
+        scenario.convert(matrix(1, 2), [["a", 1]], "p", "s.yaml")
+
+
+def test_fig4_defaults_keep_only_present_fmus():
+    fmus = {"human", "coupling"}
+    links = topology.present(topology.CONNECTIONS, fmus)
+    assert [(l.source, l.target) for l in links] == [
+        ("human.hand_pose", "coupling.hand_pose"), ("human.hand_twist", "coupling.hand_twist"),
+        ("coupling.F_Hc", "human.F_Hc"), ("coupling.port_stiffness", "human.K_Hc"),
+        ("coupling.port_damping", "human.D_Hc")]
+    assert [b.force for b in topology.present(topology.POWER_BONDS, fmus)] == ["coupling.F_Hc"]
+    assert topology.present(topology.INITIAL_COPIES, fmus) == []
+
+
+def test_default_connections_are_checked_against_the_fmus(write_scenario, test_fmus):
+    """An FMU named like a Fig. 4 subsystem must have its agreed variables."""
+    data = two_mass(connections=None, power_bonds=None)
+    data["fmus"] = {"human": data["fmus"]["a"], "coupling": data["fmus"]["spring"]}
+    data["parameters"] = {}
+    del data["connections"], data["power_bonds"]
+    with pytest.raises(ScenarioError, match=r"Fig. 4 default.*human.hand_pose: unknown variable"):
+        scenario.bind(scenario.load(write_scenario(data)))
+
+
+def test_record_whole_fmus_or_single_variables(write_scenario):
+    system = scenario.bind(scenario.load(write_scenario(two_mass(record={"variables": ["spring",
+                                                                                       "a.x"]}))))
+    assert [str(p) for p in system.record] == ["spring.F_a", "spring.F_b", "spring.energy",
+                                               "spring.power", "spring.port_stiffness",
+                                               "spring.port_damping", "a.x"]
+
+
+def test_table_columns_follow_the_result_naming(write_scenario, tmp_path):
+    (tmp_path / "force.csv").write_text("time,F[1],F[2],F[3]\n0,0,0,0\n1,1,2,3\n")
+    data = two_mass(tables={"push": {"file": "force.csv", "connect": {"F": "b.F"}}})
+    data["connections"] = [c for c in data["connections"] if not c.endswith("b.F")]
+    data["power_bonds"] = data["power_bonds"][:1]
+    system = scenario.bind(scenario.load(write_scenario(data)))
+    (table,) = system.tables
+    assert str(table.target) == "b.F" and table.values.shape == (2, 3)
+
+
+def test_iterative_refuses_the_implicit_coupling_ports():
+    """The ports already integrate the coupling's change within a step: iterating would count it
+    twice (and diverges), so the combination is a scenario error."""
+    drilling = Path(__file__).resolve().parents[3] / "scenarios" / "drilling.yaml"
+    loaded = scenario.load(drilling, ["algorithm={name: iterative}"])
+    with pytest.raises(ScenarioError, match="cannot be combined with the implicit coupling ports"):
+        scenario.bind(loaded)

@@ -1,0 +1,136 @@
+"""The run: initialization, tables, recording, failures and interruptions keep partial results."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from master.cosim import scenario, simulation
+from master.cosim.scenario import ScenarioError
+from tests.master.conftest import rewrite, two_mass
+
+
+def bind(write_scenario, data: dict, overrides=()):
+    return scenario.bind(scenario.load(write_scenario(data), list(overrides)))
+
+
+def test_initial_copy_starts_the_coupling_relaxed(write_scenario):
+    """Like the exoskeleton's handle taken from the human's hand: b starts where a is."""
+    data = two_mass(stop=0.01, initialization=[{"from": "a.x", "to": "b.x0"}])
+    result = simulation.run(bind(write_scenario, data))
+    first = result.frame.iloc[0]
+    assert result.completed
+    np.testing.assert_array_equal([first[f"b.x[{i}]"] for i in (1, 2, 3)], [0.1, 0.0, -0.05])
+    assert first["spring.energy"] == 0.0
+
+
+def test_initialization_gives_consistent_inputs(write_scenario):
+    """At t0 the spring's inputs already hold the masses' initial states (propagated in init mode)."""
+    result = simulation.run(bind(write_scenario, two_mass(stop=0.01)))
+    first = result.frame.iloc[0]
+    r = np.array([0.1, 0.0, -0.05])
+    assert first["spring.energy"] == pytest.approx(0.5 * 100.0 * r @ r, rel=1e-15)
+    assert first["spring.F_a[1]"] == pytest.approx(-100.0 * 0.1 - 1.0 * (0.0 - 0.0))
+
+
+@pytest.mark.parametrize("name", ["jacobi", "gauss_seidel", "iterative"])
+def test_table_input_is_interpolated_and_held_over_each_step(write_scenario, tmp_path, name):
+    """One free mass pushed by a table force; reference: the exact step map under the held force."""
+    (tmp_path / "push.csv").write_text("time,F[1],F[2],F[3]\n0,0,0,0\n0.05,1,0,-2\n0.1,0,0,0\n")
+    data = {"fmus": {"a": two_mass()["fmus"]["a"]}, "parameters": {"a": {"m": 2.0}},
+            "tables": {"push": {"file": "push.csv", "connect": {"F": "a.F"}}},
+            "stop": 0.12, "step": 0.01, "algorithm": {"name": name}}
+    result = simulation.run(bind(write_scenario, data))
+    assert result.completed, result.message
+    h, x, v = 0.01, 0.0, 0.0
+    expected = [0.0]
+    for k in range(12):
+        t = k * h  # the force of the table at the step's start (its end for the implicit scheme)
+        t_force = t + h if name == "iterative" else t
+        force = np.interp(t_force, [0, 0.05, 0.1], [0, 1, 0])
+        x, v = x + v * h + 0.5 * force / 2.0 * h * h, v + force / 2.0 * h
+        expected.append(x)
+    np.testing.assert_allclose(result.frame["a.x[1]"], expected, rtol=1e-12, atol=1e-16)
+
+
+def test_recording_interval(write_scenario):
+    result = simulation.run(bind(write_scenario, two_mass(record={"interval": 0.01})))
+    times = result.frame["time"].to_numpy()
+    np.testing.assert_allclose(times, np.linspace(0, 1, 101), rtol=0, atol=1e-12)
+    assert result.statistics["steps"] == 1000
+
+
+def test_fmu_failure_mid_run_keeps_the_rows_so_far(write_scenario):
+    result = simulation.run(bind(write_scenario, two_mass(), ["b.fail_time=0.3"]))
+    assert result.status == "failed"
+    assert "b: fmi2DoStep(t=0.3" in result.message and "failing on purpose" in result.message
+    assert result.frame["time"].iloc[-1] == pytest.approx(0.3)
+    assert np.isfinite(result.frame.to_numpy()).all()
+
+
+def test_divergence_names_the_fmu_the_time_and_the_variable(write_scenario):
+    """Jacobi on a far too stiff spring: the oscillation grows by ~k h^2 / m per step."""
+    result = simulation.run(bind(write_scenario, two_mass(step=0.01, stop=5.0),
+                                 ["spring.k=1e9", "algorithm.name=jacobi"]))
+    assert result.status == "failed"
+    assert "diverged" in result.message
+    assert re.search(r"\b(a|b|spring)[.:] ?\S*(x|v|F_a|F_b|energy|power)", result.message)
+    assert re.search(r"t = 0\.\d+ s", result.message)
+    assert 0 < result.frame["time"].iloc[-1] < 5.0
+
+
+@pytest.mark.parametrize("name", ["jacobi", "gauss_seidel"])  # the Python loop, the C loop
+def test_ctrl_c_keeps_the_rows_so_far(write_scenario, name):
+    def progress(t: float) -> None:
+        if t > 0.05:
+            raise KeyboardInterrupt
+
+    system = bind(write_scenario, two_mass(stop=1000.0, step=1e-3, algorithm={"name": name}))
+    result = simulation.run(system, progress)
+    assert result.status == "interrupted"
+    assert result.statistics["loop"] == ("native" if name == "gauss_seidel" else "python")
+    assert 0.05 < result.frame["time"].iloc[-1] < 1000.0
+
+
+def test_algebraic_loop_is_a_scenario_error(write_scenario):
+    data = two_mass()
+    data["fmus"]["spring2"] = data["fmus"]["spring"]
+    data["connections"] = ["spring.F_a -> spring2.x_a", "spring2.F_a -> spring.x_a"]
+    data["power_bonds"] = []
+    with pytest.raises(ScenarioError, match="algebraic loop"):
+        bind(write_scenario, data)
+
+
+def test_statistics_count_time_per_fmu(write_scenario):
+    result = simulation.run(bind(write_scenario, two_mass(stop=0.1)))
+    stats = result.statistics
+    assert set(stats["fmu_time"]) == {"a", "spring", "b"}
+    assert all(t > 0 for t in stats["fmu_time"].values())
+    assert stats["wall_time"] > sum(stats["fmu_time"].values())
+    assert stats["steps"] == 100 and stats["simulated_time"] == pytest.approx(0.1)
+
+
+def test_unloadable_fmu_fails_the_run_with_its_name(write_scenario, test_fmus, tmp_path):
+    broken = tmp_path / "broken.fmu"
+    rewrite(test_fmus["mass"], broken, lambda name, data: b"" if name.endswith(".so") else data)
+    data = two_mass()
+    data["fmus"]["b"] = str(broken)
+    result = simulation.run(bind(write_scenario, data))
+    assert result.status == "failed" and result.message.startswith("b: loading the FMU returned Error")
+    assert len(result.frame) == 0
+
+
+def test_boolean_outputs_are_recorded(write_scenario):
+    """The process FMU's drilling flag is 1 from the first communication point at or after t1."""
+    from master.fmu import build
+
+    data = {"fmus": {"process": str(build.ensure_built(["process"])["process"])},
+            "parameters": {"process": {"t_contact": [0.0123, 0.0449, 0, 0, 0, 0, 0, 0],
+                                       "t_depth": [0.0301, 0.0655, 0, 0, 0, 0, 0, 0]}},
+            "stop": 0.08, "step": 0.01}
+    frame = simulation.run(bind(write_scenario, data)).frame
+    np.testing.assert_array_equal(frame["process.drilling"], [0, 0, 1, 1, 0, 1, 1, 0, 0])
+    np.testing.assert_allclose(frame["process.F_Ee[1]"], [0, 0, -10, -10, 0, -10, -10, 0, 0],
+                               atol=1e-12)  # the feed reaction acts along world -x

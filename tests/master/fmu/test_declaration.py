@@ -1,0 +1,84 @@
+"""master/declaration.py: model.yaml -> modelDescription.xml and variables.h stay in step."""
+
+from pathlib import Path
+
+import pytest
+import yaml
+from fmpy import read_model_description
+
+from master.fmu import build, declaration
+from tests.conftest import Fmu
+
+
+@pytest.mark.parametrize("name", list(build.source_dirs()))
+def test_every_start_value_reads_back_through_its_value_reference(fmus, name):
+    """The C start values and value-reference table agree with the XML for every variable."""
+    fmu = Fmu(fmus[name]).instantiate()
+    try:
+        for v in fmu.description.modelVariables:
+            if v.start is None:
+                continue
+            getter = {"Real": fmu.slave.getReal, "Integer": fmu.slave.getInteger,
+                      "Enumeration": fmu.slave.getInteger, "Boolean": fmu.slave.getBoolean,
+                      "String": fmu.slave.getString}[v.type]
+            value = getter([v.valueReference])[0]
+            expected = {"Real": float, "Integer": int, "Enumeration": int,
+                        "Boolean": lambda s: s == "true", "String": lambda s: s.encode()}[v.type](v.start)
+            assert value == expected, v.name
+    finally:
+        fmu.close()
+
+
+def test_every_variable_has_unit_and_description(fmus):
+    for name, path in fmus.items():
+        for v in read_model_description(str(path)).modelVariables:
+            assert v.description, (name, v.name)
+            if v.type == "Real":
+                assert v.unit, (name, v.name)
+
+
+def write_yaml(tmp_path: Path, variables: list[dict]) -> Path:
+    folder = tmp_path / "m"
+    folder.mkdir()
+    (folder / "model.yaml").write_text(yaml.safe_dump({"description": "d", "variables": variables}))
+    return folder / "model.yaml"
+
+
+@pytest.mark.parametrize("entry, message", [
+    ({"name": "x", "causality": "parameter", "start": 1, "description": "d"}, "needs a unit"),
+    ({"name": "x", "causality": "parameter", "start": 1, "unit": "m"}, "needs a description"),
+    ({"name": "x", "causality": "output", "start": 1, "unit": "m", "description": "d"},
+     "take no start"),
+    ({"name": "x", "causality": "input", "unit": "m", "description": "d"}, "need a start"),
+    ({"name": "x", "causality": "input", "shape": 3, "start": [1, 2], "unit": "m",
+      "description": "d"}, r"2 values for shape \(3,\)"),
+    ({"name": "x-y", "causality": "input", "start": 0, "unit": "m", "description": "d"},
+     "C identifier"),
+    ({"name": "mode", "type": "Enumeration", "items": ["a"], "causality": "parameter",
+      "start": "b", "description": "d"}, "is not one of"),
+])
+def test_bad_declarations_are_rejected_with_a_reason(tmp_path, entry, message):
+    with pytest.raises(declaration.DeclarationError, match=message):
+        declaration.load(write_yaml(tmp_path, [entry]))
+
+
+def test_matrix_elements_are_row_major_with_structured_names(tmp_path):
+    decl = declaration.load(write_yaml(tmp_path, [
+        {"name": "A", "causality": "parameter", "start": [[1, 2, 3], [4, 5, 6]], "unit": "1",
+         "description": "d"}]))
+    A = decl.variable("A")
+    assert A.shape == (2, 3)
+    assert A.element_names() == ["A[1,1]", "A[1,2]", "A[1,3]", "A[2,1]", "A[2,2]", "A[2,3]"]
+    assert A.start == [1, 2, 3, 4, 5, 6]
+    header = declaration.c_header(decl)
+    assert "offsetof(ModelVariables, A[1][0])" in header  # A[2,1]
+
+
+def test_enumeration_items_become_c_constants_and_an_xml_type(tmp_path):
+    decl = declaration.load(write_yaml(tmp_path, [
+        {"name": "mode", "type": "Enumeration", "items": ["off", "gravity_compensation"],
+         "causality": "parameter", "start": "gravity_compensation", "description": "d"}]))
+    assert "#define MODE_GRAVITY_COMPENSATION 2" in declaration.c_header(decl)
+    xml = declaration.model_description(decl)
+    assert '<Item name="gravity_compensation" value="2"/>' in xml
+    assert 'start="2"' in xml

@@ -1,0 +1,62 @@
+"""master/report.py: figures and summary from synthetic results with known numbers."""
+
+from __future__ import annotations
+
+import matplotlib.image
+import pytest
+
+from master.paper import report
+from tests.master.paper.synthetic_results import drilling_run, stiffness_run
+
+FIGURES = ["fig06_coupling_stiffness.png", "fig08_pca.png", "fig09_latent_tracking.png",
+           "fig10_muscle_effort.png", "fig11_joint_angles.png"]
+
+
+@pytest.fixture
+def study(tmp_path):
+    """The five drilling runs and a three-point stiffness sweep. Total effort Σ_k effort·k =
+    861 effort: 861 / 826.56 with the exoskeleton (with/without process), 1722 / 1764 without."""
+    runs = [drilling_run(tmp_path, "exo", effort=1.0),
+            drilling_run(tmp_path, "exo_no_process", process=False, effort=0.96),
+            drilling_run(tmp_path, "alone", exoskeleton=False, effort=2.0),
+            drilling_run(tmp_path, "alone_no_process", exoskeleton=False, process=False,
+                         effort=2.0 * 1764 / 1722),
+            drilling_run(tmp_path, "joint", mode="joint", joint_offset=0.02),
+            stiffness_run(tmp_path, "k1", 1000.0, 0.010),
+            stiffness_run(tmp_path, "k2", 5000.0, 0.004),
+            stiffness_run(tmp_path, "k3", 25000.0, 0.001)]
+    return tmp_path, [tmp_path / f"{r.name}.csv" for r in runs]
+
+
+def test_every_figure_is_written_as_an_image(study):
+    folder, paths = study
+    written = report.report(paths, folder / "report")
+    assert [p.name for p in written] == FIGURES + ["summary.md"]
+    for name in FIGURES:
+        image = matplotlib.image.imread(folder / "report" / name)
+        assert image.shape[0] > 300 and image.shape[1] > 600
+
+
+def test_summary_states_the_studys_numbers(study):
+    folder, paths = study
+    report.report(paths, folder / "report")
+    text = (folder / "report" / "summary.md").read_text()
+    assert "With the exoskeleton the total effort is 50.0 % lower than without (with the" in text
+    assert "53.1 % lower than without (without the process wrench)" in text
+    assert "changes the total effort by +34.440 s (+4.17 %) with the exoskeleton" in text
+    assert "changes the total effort by -42.000 s (-2.38 %) without the exoskeleton" in text
+    assert "| exo | latent-space control, with exoskeleton, with process wrench | 0.573 |" in text
+    assert "| joint | joint-space control, with exoskeleton, with process wrench | 1.146 |" in text
+    assert "the peak offset falls monotonically as the stiffness rises" in text
+    assert "| k2 | 5000 / 1.5e+05 | 4.000 |" in text
+
+
+def test_a_non_monotonic_sweep_and_a_failed_run_are_reported(tmp_path):
+    stiffness_run(tmp_path, "soft", 1000.0, 0.002)
+    stiffness_run(tmp_path, "stiff", 5000.0, 0.004)
+    drilling_run(tmp_path, "broken", status="failed")
+    report.report([tmp_path / n for n in ("soft.csv", "stiff.csv", "broken.csv")], tmp_path / "out")
+    text = (tmp_path / "out" / "summary.md").read_text()
+    assert "does NOT fall monotonically" in text
+    assert "- broken: failed: diverged" in text
+    assert not (tmp_path / "out" / "fig09_latent_tracking.png").exists()  # only a failed latent run
