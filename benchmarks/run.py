@@ -28,6 +28,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import fmus_alone  # noqa: E402
+import master
 from master.fmu import build  # noqa: E402
 from master.cosim import scenario, simulation
 
@@ -65,7 +66,7 @@ def measure(case: dict) -> dict:
     overrides = [f"stop={case['stop']}", f"step={case['step']}", *_internal(case.get("internal")),
                  f"algorithm.native={'true' if case.get('native', True) else 'false'}",
                  f"algorithm.name={case.get('algorithm', 'gauss_seidel')}"]
-    result = simulation.run(scenario.bind(scenario.load(SCENARIO, overrides)))
+    result = simulation.run(master.bind(scenario.load(SCENARIO, overrides)))
     if not result.completed:
         return {"failed": result.message}
     s = result.statistics
@@ -81,7 +82,7 @@ def _alone_in_the_c_loop(case: dict) -> dict:
         path = Path(folder) / "alone.yaml"
         path.write_text(yaml.safe_dump({"fmus": {case["name"]: str(fmu)}, "stop": case["stop"],
                                         "step": case["step"], "record": {"interval": case["stop"]}}))
-        result = simulation.run(scenario.bind(scenario.load(path)))
+        result = simulation.run(master.bind(scenario.load(path)))
     if not result.completed:
         return {"failed": result.message}
     in_do_step = sum(result.statistics["fmu_time"].values())
@@ -125,7 +126,7 @@ def median_of(case: dict, runs: int) -> dict:
 # ---- accuracy (deterministic: one run each, untimed) -----------------------------------------
 
 def _run(overrides: list[str]) -> simulation.results.Result:
-    return simulation.run(scenario.bind(scenario.load(SCENARIO, [ACCURACY_RECORD, *overrides])))
+    return simulation.run(master.bind(scenario.load(SCENARIO, [ACCURACY_RECORD, *overrides])))
 
 
 def accuracy(cases: dict[str, list[str]], finest: float) -> dict:

@@ -35,7 +35,8 @@ from master.errors import ExocosimError, RunFailure, UsageError
 
 if TYPE_CHECKING:
     from master.cosim.results import Result
-    from master.cosim.scenario import Scenario, System
+    from master.cosim.scenario import Scenario
+    from master.cosim.binding import System
 
 __version__ = "0.1.0"
 __all__ = ["ExocosimError", "Result", "RunFailure", "UsageError", "bind", "load_result",
@@ -55,9 +56,11 @@ def load_scenario(path: Path | str, overrides: list[str] = ()) -> "Scenario":
 
 
 def bind(scenario: "Scenario") -> "System":
-    """Load the FMUs of a scenario (building project FMUs on demand) and resolve its names."""
-    from master.cosim import scenario as scenarios
-    return scenarios.bind(scenario)
+    """Load the FMUs of a scenario (building project FMUs on demand) and resolve its names; a
+    scenario may name the paper's system template (``system: paper``)."""
+    from master.cosim import binding
+    from master.paper import topology
+    return binding.bind(scenario, topology.TEMPLATES)
 
 
 def simulate(system: "System") -> "Result":

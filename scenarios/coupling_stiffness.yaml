@@ -3,6 +3,7 @@
 # exoskeleton follows through the coupling spring. `exocosim study` runs this file for several
 # stiffnesses k_t, k_r (multiples of the paper's, set here) and plots the offset H_c - E_c.
 description: hand moved along y, exoskeleton following through the coupling spring
+system: paper   # the wiring of the paper's Fig. 4 (master/paper/topology.py)
 fmus:
   coupling: coupling
   exoskeleton: exoskeleton

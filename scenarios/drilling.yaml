@@ -2,12 +2,13 @@
 # holes under latent-space control (eq. 6-10) while wearing the exoskeleton with gravity compensation
 # (eq. 2); the process wrench of eq. (15) acts on the tool tip from wall contact to full depth.
 # Connections, power bonds, the initial handle pose (taken from the hand) and the Gauss-Seidel order
-# are the Fig. 4 defaults of master/topology.py. The paper's values are the FMUs' defaults: muscle
-# gains K = 4 MN/m, D = 60 kN s/m, T^-1 = 100 1/s (Sec. V-B), coupling k_t = 5 kN/m,
+# are those of the paper's system template (`system: paper`, master/paper/topology.py). The paper's
+# values are the FMUs' defaults: muscle gains K = 4 MN/m, D = 60 kN s/m, T^-1 = 100 1/s (Sec. V-B), coupling k_t = 5 kN/m,
 # k_r = 2.86 kN m/deg (eq. 13-14), process [0 0 -10] N, [0 0 -2] N m from 2.0 to 3.5 s and from
 # 6.0 to 7.5 s (eq. 15), the windows the drilling path is timed to. The other studies extend this file.
 extends: data/drilling_latent_control.yaml  # W, s, q_bar, q_H0, latent trajectory: `exocosim identify`
 description: latent-space control, exoskeleton with gravity compensation, process wrench on
+system: paper   # the wiring of the paper's Fig. 4 (master/paper/topology.py)
 fmus:
   human: human
   coupling: coupling

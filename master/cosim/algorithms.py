@@ -1,7 +1,8 @@
 """Co-simulation algorithms: how one communication step advances the coupled FMUs.
 
-Each algorithm advances a :class:`master.cosim.simulation.Network` from t to t + h and leaves every input
-holding the value it should have for the next step. The three schemes:
+Each algorithm advances a :class:`master.cosim.network.Network` from t to t + h and leaves every
+input holding the value it should have for the next step. The fixed-step schemes describe their step
+once as a :class:`~master.cosim.schedule.Schedule`, which either executor runs:
 
 ``jacobi``
     every FMU steps with the inputs of t, then all outputs are exchanged at once (as libcosim's
@@ -9,11 +10,16 @@ holding the value it should have for the next step. The three schemes:
 ``gauss_seidel``
     the FMUs step one after the other in an order; each takes its inputs just before it steps, so it
     sees the outputs that FMUs earlier in the order already computed for t + h; an FMU whose outputs
-    feed directly through (the coupling spring) is re-evaluated with its newest inputs before its
+    feed directly through (a coupling spring) is re-evaluated with its newest inputs before its
     outputs are read;
-``iterative``
-    the step is repeated, with every FMU rolled back to its state at t, until the exchanged inputs no
-    longer change (a fixed point: each input equals its source's output at t + h, an implicit coupling).
+``monolithic``
+    two FMUs are integrated as one system in a joint linearly implicit Euler step with the coupling
+    law between their ports taken at the end of the step (the reference of a co-simulation: no
+    coupling lag); the other FMUs step after them as in ``gauss_seidel``.
+
+``iterative`` repeats the step, with every FMU rolled back to its state at t, until the exchanged
+inputs no longer change (a fixed point: each input equals its source's output at t + h, an implicit
+coupling); its passes depend on the values, so it runs in the Python executor only.
 
 Optionally the communication step adapts to the energy residual of the power bonds
 (:class:`StepController`, after Sadjina & Pedersen 2020, "Energy conservation and coupling error
@@ -23,56 +29,70 @@ reduction in non-iterative co-simulations").
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from master.cosim.network import Network
+from master.cosim.schedule import JointStep, Op, Schedule
+
 if TYPE_CHECKING:
-    from master.cosim.scenario import Adaptive, Algorithm
-    from master.cosim.simulation import Network
+    from master.cosim.binding import System
+    from master.cosim.scenario import Adaptive
+
+NAMES = ("gauss_seidel", "jacobi", "iterative", "monolithic")
 
 
-class Stepper(Protocol):
-    """One communication step of the coupled system; returns the number of passes it took."""
-
-    rolls_back: bool           # the step restores FMU states (each extra pass is a rollback)
-    unconverged_steps: int     # steps that ended without meeting the convergence test
-
-    def step(self, network: "Network", t: float, h: float) -> int: ...
-
-
-class Jacobi:
+def jacobi(system: "System", network: Network) -> Schedule:
     """All FMUs step in parallel on the inputs of t; the exchange follows the step."""
+    schedule = Schedule()
+    for fmu in network.names:
+        schedule.step(fmu)
+    schedule.add(Op.BONDS)
+    for fmu in network.names:
+        for port in network.fetch_ports(fmu):
+            schedule.add(Op.GET, port=port)
+    schedule.add(Op.TABLES, at_end=True)
+    for port in network.deliver.values():
+        schedule.add(Op.SET, port=port)
+    return schedule
 
-    rolls_back = False
-    unconverged_steps = 0
 
-    def step(self, network: "Network", t: float, h: float) -> int:
-        for fmu in network.names:
-            network.step(fmu, t, h, final=True)
-        network.measure_bonds()
-        network.fetch_all()
-        network.apply_tables(t + h)
-        network.deliver_all()
-        return 1
+def gauss_seidel(system: "System", network: Network) -> Schedule:
+    """The FMUs step in the system's order; each is fed with the newest outputs just before it
+    steps."""
+    schedule = Schedule()
+    schedule.add(Op.TABLES)
+    for fmu in system.order:
+        schedule.feed(network, fmu)
+        schedule.step(fmu)
+    schedule.add(Op.BONDS)
+    return schedule
 
 
-class GaussSeidel:
-    """The FMUs step in ``order``; each is fed with the newest outputs just before it steps."""
+def monolithic(system: "System", network: Network) -> Schedule:
+    """Feed both sides with the outputs of t, read the coupling's law, take the joint step, then
+    feed and step every other FMU."""
+    spec = system.joint
+    schedule = Schedule()
+    schedule.add(Op.TABLES)
+    done: set[int] = set()
+    for fmu in spec.sides:
+        schedule.feed(network, fmu, done)
+    law = tuple(network.instances[p.fmu].real_port(p.variable.vrs, np.zeros(p.variable.size))
+                for p in (spec.stiffness, spec.damping))
+    for port in law:
+        schedule.add(Op.GET, port=port)
+    schedule.add(Op.JOINT, joint=JointStep(spec.sides, law, spec.stiffness, spec.damping))
+    for fmu in system.order:
+        if fmu not in spec.sides:
+            schedule.feed(network, fmu)
+            schedule.step(fmu)
+    schedule.add(Op.BONDS)
+    return schedule
 
-    rolls_back = False
-    unconverged_steps = 0
 
-    def __init__(self, order: list[str]):
-        self.order = order
-
-    def step(self, network: "Network", t: float, h: float) -> int:
-        network.apply_tables(t)
-        for fmu in self.order:
-            network.feed(fmu)
-            network.step(fmu, t, h, final=True)
-        network.measure_bonds()
-        return 1
+SCHEDULES = {"jacobi": jacobi, "gauss_seidel": gauss_seidel, "monolithic": monolithic}
 
 
 class Iterative:
@@ -84,8 +104,6 @@ class Iterative:
     converged after ``max_iterations`` passes keeps the last pass and is counted as unconverged.
     """
 
-    rolls_back = True
-
     def __init__(self, tolerance: float, abs_tolerance: float, max_iterations: int, relaxation: float):
         self.tolerance = tolerance
         self.abs_tolerance = abs_tolerance
@@ -93,7 +111,8 @@ class Iterative:
         self.relaxation = relaxation
         self.unconverged_steps = 0
 
-    def step(self, network: "Network", t: float, h: float) -> int:
+    def step(self, network: Network, t: float, h: float) -> int:
+        """One step from t over h; returns the number of passes it took."""
         network.save_states()
         network.apply_tables(t + h)  # implicit: every input takes its value at the end of the step
         network.deliver_all()
@@ -119,66 +138,6 @@ class Iterative:
             self.unconverged_steps += 1
         network.deliver_all()
         return iteration
-
-
-def make(options: "Algorithm", order: list[str]) -> Stepper:
-    """The stepper a scenario's ``algorithm`` section asks for."""
-    if options.name == "jacobi":
-        return Jacobi()
-    if options.name == "gauss_seidel":
-        return GaussSeidel(order)
-    return Iterative(options.tolerance, options.abs_tolerance, options.max_iterations,
-                     options.relaxation)
-
-
-def derive_order(names: list[str], edges: set[tuple[str, str]], feedthrough: set[str]) -> list[str]:
-    """A Gauss-Seidel order from the connection graph.
-
-    ``names`` come ranked (Fig. 4 order first, then as declared); ``edges`` are (source, target)
-    FMU pairs; ``feedthrough`` the FMUs whose outputs depend directly on their inputs. FMUs without
-    connected inputs (pure sources such as the process) go first, the other FMUs whose outputs depend
-    only on their state follow in rank, and each feedthrough FMU comes right after the first FMU
-    that feeds it, so it is evaluated with that FMU's newest outputs.
-    """
-    fed = {target for _, target in edges}
-    pending = [n for n in names if n in fed and n in feedthrough]
-    order: list[str] = []
-
-    def place(fmu: str) -> None:
-        order.append(fmu)
-        for follower in [f for f in pending if (fmu, f) in edges]:
-            if follower in pending:
-                pending.remove(follower)
-                place(follower)
-
-    for fmu in [n for n in names if n not in fed] + [n for n in names if n in fed and n not in feedthrough]:
-        place(fmu)
-    return order + pending
-
-
-def exchange_order(names: list[str], edges: set[tuple[str, str]], feedthrough: set[str]) -> list[str]:
-    """FMUs in an order where each feedthrough FMU follows the feedthrough FMUs feeding it.
-
-    Exchanging in this order gives every feedthrough FMU its inputs before its outputs are read.
-    Raises ValueError for an algebraic loop (feedthrough FMUs feeding each other in a circle).
-    """
-    order: list[str] = []
-
-    def visit(fmu: str, path: tuple[str, ...]) -> None:
-        if fmu in order:
-            return
-        if fmu in path:
-            loop = " -> ".join((*path[path.index(fmu):], fmu))
-            raise ValueError(f"algebraic loop through direct feedthrough: {loop}")
-        for source in names:
-            if source in feedthrough and (source, fmu) in edges:
-                visit(source, (*path, fmu))
-        order.append(fmu)
-
-    for fmu in names:
-        if fmu in feedthrough:
-            visit(fmu, ())
-    return order + [n for n in names if n not in feedthrough]
 
 
 class StepController:

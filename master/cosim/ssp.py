@@ -18,7 +18,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
-from master.cosim.scenario import Port, Setting, System
+from master.cosim.binding import Port, Setting, System
 from master.errors import UsageError
 
 NS = {

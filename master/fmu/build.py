@@ -159,20 +159,20 @@ def ensure_built(names: list[str] | None = None, force: bool = False,
     return built
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Command line: build FMUs, printing what was built."""
-    parser = argparse.ArgumentParser(prog="exocosim build", description=__doc__.splitlines()[0])
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``exocosim build``."""
     parser.add_argument("names", nargs="*", help="FMUs to build (default: all)")
     parser.add_argument("--force", action="store_true", help="rebuild even if up to date")
-    args = parser.parse_args(argv)
-    try:
-        for name, path in ensure_built(args.names or None, force=args.force).items():
-            print(f"{name}: {path}")
-    except (BuildError, declaration.DeclarationError) as error:
-        print(f"exocosim build: {error}", file=sys.stderr)
-        return 2
+
+
+def command(args: argparse.Namespace) -> int:
+    """Build FMUs, printing what was built; returns the exit code."""
+    for name, path in ensure_built(args.names or None, force=args.force).items():
+        print(f"{name}: {path}")
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    parser = argparse.ArgumentParser(prog="exocosim build", description=__doc__.splitlines()[0])
+    add_arguments(parser)
+    sys.exit(command(parser.parse_args()))

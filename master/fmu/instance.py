@@ -97,7 +97,7 @@ class Instance:
         try:
             self.slave.instantiate(callbacks=self.messages.callbacks, loggingOn=False)
         except Exception:
-            raise FmuError(self.name, "fmi2Instantiate", 3, self._last_error()) from None
+            raise FmuError(self.name, "fmi2Instantiate", 3, self.last_error()) from None
         self.component = self.slave.component
 
     def setup(self, start: float, stop: float) -> None:
@@ -144,7 +144,7 @@ class Instance:
             else:
                 self.slave.setString(vrs, values)
         except Exception:
-            raise FmuError(self.name, f"setting {variable.name}", 3, self._last_error()) from None
+            raise FmuError(self.name, f"setting {variable.name}", 3, self.last_error()) from None
 
     def get_values(self, variable: Variable) -> list:
         """The elements of any variable (outside the run loop)."""
@@ -154,7 +154,7 @@ class Instance:
         try:
             return getter(variable.vrs)
         except Exception:
-            raise FmuError(self.name, f"getting {variable.name}", 3, self._last_error()) from None
+            raise FmuError(self.name, f"getting {variable.name}", 3, self.last_error()) from None
 
     def real_port(self, vrs: list[int], buffer: np.ndarray) -> "RealPort":
         """Fast get/set of Real value references into/from ``buffer`` (float64, len(vrs))."""
@@ -166,7 +166,7 @@ class Instance:
         """One communication step; ``final`` promises no rollback before ``t`` (FMI's noSet...)."""
         status = self._do_step(self.component, t, h, fmi2True if final else fmi2False)
         if status > 1:
-            raise FmuError(self.name, f"fmi2DoStep(t={t:.9g}, h={h:.3g})", status, self._last_error())
+            raise FmuError(self.name, f"fmi2DoStep(t={t:.9g}, h={h:.3g})", status, self.last_error())
 
     def step_addresses(self) -> tuple[int, int]:
         """Component and fmi2DoStep as C addresses (for a loop outside Python)."""
@@ -192,12 +192,12 @@ class Instance:
         """Keep the FMU's state (one slot, reused) for :meth:`restore_state`."""
         status = self._get_state(self.component, byref(self._state))
         if status > 1:
-            raise FmuError(self.name, "fmi2GetFMUstate", status, self._last_error())
+            raise FmuError(self.name, "fmi2GetFMUstate", status, self.last_error())
 
     def restore_state(self) -> None:
         status = self._set_state(self.component, self._state)
         if status > 1:
-            raise FmuError(self.name, "fmi2SetFMUstate", status, self._last_error())
+            raise FmuError(self.name, "fmi2SetFMUstate", status, self.last_error())
 
     # -- helpers --
 
@@ -205,9 +205,9 @@ class Instance:
         try:
             function(*args)
         except Exception:
-            raise FmuError(self.name, label, 3, self._last_error()) from None
+            raise FmuError(self.name, label, 3, self.last_error()) from None
 
-    def _last_error(self) -> str:
+    def last_error(self) -> str:
         return self.messages.last_error.pop(self.name, "")
 
 
@@ -255,11 +255,11 @@ class RealPort:
         """Read the FMU's values into the buffer."""
         status = self._get(self._component, self._vrs, self._n, self._ptr)
         if status > 1:
-            raise FmuError(self.instance.name, "fmi2GetReal", status, self.instance._last_error())
+            raise FmuError(self.instance.name, "fmi2GetReal", status, self.instance.last_error())
 
     def set(self) -> None:
         """Send the buffer's values to the FMU."""
         status = self._set(self._component, self._vrs, self._n, self._ptr)
         if status > 1:
-            raise FmuError(self.instance.name, "fmi2SetReal", status, self.instance._last_error())
+            raise FmuError(self.instance.name, "fmi2SetReal", status, self.instance.last_error())
 

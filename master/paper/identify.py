@@ -2,22 +2,20 @@
 
 Writes the tables and the synergy file of master/demonstration.py (by default into scenarios/data/)
 and prints how closely the inverse kinematics of the exoskeleton and of the human followed the path
-and what s the PCA chose. The default variance share, 99 %, gives s = 2 (the paper's): with s = 1
-(98.6 % on the current model) the reconstructed postures put the hand up to 26 mm off the path, with
-s = 2 up to 12 mm.
+and what s the PCA chose. The default variance share, 99 %, gives the paper's s = 2 on this model
+(docs/synergies.md compares the hand's deviation from the path for s = 1 and s = 2).
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
+from master.errors import EXIT_OK, UsageError
 from master.paper.drilling_path import DrillingPath
 
 DEFAULT_THRESHOLD = 0.99
 DEFAULT_DT = 0.01
-EXIT_OK, EXIT_USAGE = 0, 2
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -40,7 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"drilling depth [m] (default {defaults.depth})")
 
 
-def identify_command(args: argparse.Namespace) -> int:
+def command(args: argparse.Namespace) -> int:
     """Run ``exocosim identify``; returns the exit code."""
     import numpy as np
 
@@ -53,8 +51,7 @@ def identify_command(args: argparse.Namespace) -> int:
                                                  contact_offset=tuple(args.contact_offset),
                                                  depth=args.depth)
     except ValueError as error:  # a bad model file or parameter: the user's to fix
-        print(f"exocosim identify: {error}", file=sys.stderr)
-        return EXIT_USAGE
+        raise UsageError(str(error)) from None
     s = synergies.s
     print(f"exoskeleton: handle within {demo.handle_position_error.max() * 1000:.4f} mm of the path, "
           f"the hand turning with it by up to "
@@ -67,14 +64,3 @@ def identify_command(args: argparse.Namespace) -> int:
           f"{synergies.cumulative[s - 1]:.2%} of the variance (threshold {args.threshold:.0%}); "
           f"RMS reconstruction error {np.degrees(synergies.rmse[s - 1]):.3f} deg")
     return EXIT_OK
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m master.paper.identify``, the same as ``exocosim identify``."""
-    parser = argparse.ArgumentParser(prog="exocosim identify", description=__doc__.splitlines()[0])
-    add_arguments(parser)
-    return identify_command(parser.parse_args(argv))
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -15,8 +15,8 @@ and ``summary.md`` with the numbers. Each figure is drawn from those of the give
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -24,16 +24,19 @@ matplotlib.use("Agg")  # files only, no display
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from master.paper import analysis  # noqa: E402
+from master.errors import EXIT_OK  # noqa: E402
+from master.paper import analysis, topology  # noqa: E402
 from master.paper.analysis import AnalysisError, Run  # noqa: E402
 from master.paper.demonstration import DEFAULT_MODEL, SYNERGY_FILE  # noqa: E402
 from master.paper.synergies import Synergies  # noqa: E402
+
+if TYPE_CHECKING:
+    from master.cosim.binding import System
 
 PAPER_K_T = 5000.0                  # N/m, the paper's translational coupling stiffness (Fig. 6)
 PAPER_K_R = np.degrees(2860.0)      # N m/rad: 2.86 kN m/deg, its rotational stiffness
 DPI = 120
 SHADE = dict(color="0.85", zorder=0)   # drilling windows
-EXIT_OK, EXIT_USAGE = 0, 2
 
 # The four runs of Fig. 10, all under latent-space control: (exoskeleton, process wrench) -> label.
 EFFORT_CASES = {
@@ -348,14 +351,20 @@ def report(paths: list[Path], out_dir: Path) -> list[Path]:
     return written + [summary_path]
 
 
-def report_command(args: argparse.Namespace) -> int:
-    """Run ``exocosim report``; returns the exit code."""
-    from master.cosim.results import ResultError
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``exocosim report``."""
+    parser.add_argument("results", type=Path, nargs="+", help="result files (.csv or .parquet)")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="folder of the figures and summary (default: the first result's)")
 
-    try:
-        for path in report(args.results, args.out or args.results[0].parent):
-            print(f"wrote {path}")
-    except (ResultError, AnalysisError, ValueError) as error:
-        print(f"exocosim report: {error}", file=sys.stderr)
-        return EXIT_USAGE
+
+def command(args: argparse.Namespace) -> int:
+    """Run ``exocosim report``; returns the exit code."""
+    for path in report(args.results, args.out or args.results[0].parent):
+        print(f"wrote {path}")
     return EXIT_OK
+
+
+def covers(system: "System") -> bool:
+    """Whether the report has figures for a run of this system: a paper system with a human."""
+    return system.scenario.system == topology.PAPER.name and "human" in system.interfaces

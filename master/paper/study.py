@@ -9,11 +9,11 @@ figures and summary of master/report.py beside them.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
 
+from master.errors import EXIT_FAILURE, EXIT_OK
 from master.paper.drilling_path import minimum_jerk
 
 REPO = Path(__file__).resolve().parents[2]
@@ -23,7 +23,6 @@ DRILLING_STUDIES = ("drilling.yaml", "drilling_joint_control.yaml", "drilling_no
                     "drilling_without_exoskeleton_no_process.yaml")
 STIFFNESS_STUDY = "coupling_stiffness.yaml"
 STIFFNESS_FACTORS = (0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0)   # x the stiffness of STIFFNESS_STUDY
-EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 
 
 # ---- the prescribed hand motion of the stiffness study --------------------------------------------
@@ -62,12 +61,13 @@ def write_hand_motion(scenario_file: Path) -> Path:
 
 def run_scenario(path: Path, out_dir: Path, overrides: list[str] = ()) -> tuple[Path, bool]:
     """Run one scenario, write its result into ``out_dir``; returns the file and whether it completed."""
-    from master.cosim import results, scenario, simulation
+    from master.cosim import binding, results, scenario, simulation
+    from master.paper import topology
 
     loaded = scenario.load(path, list(overrides))
     output = out_dir / (loaded.output or f"{path.stem}.csv")
     results.check_writable(output)
-    result = simulation.run(scenario.bind(loaded))
+    result = simulation.run(binding.bind(loaded, topology.TEMPLATES))
     written = results.write(result, output)
     status = "ok" if result.completed else f"{result.status}: {result.message}"
     variant = f" [{', '.join(overrides)}]" if overrides else ""
@@ -116,20 +116,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              f"(default {' '.join(f'{f:g}' for f in STIFFNESS_FACTORS)})")
 
 
-def study_command(args: argparse.Namespace) -> int:
+def command(args: argparse.Namespace) -> int:
     """Run ``exocosim study``; returns the exit code."""
-    from master.paper.analysis import AnalysisError
-    from master.fmu.instance import FmuError
-    from master.fmu.interface import InterfaceError
-    from master.cosim.results import ResultError
-    from master.cosim.scenario import ScenarioError
-
-    try:
-        _, completed = study(args.out, factors=tuple(args.factors))
-    except (ScenarioError, InterfaceError, ResultError, AnalysisError, ValueError) as error:
-        print(f"exocosim study: {error}", file=sys.stderr)
-        return EXIT_USAGE
-    except FmuError as error:
-        print(f"exocosim study: {error}", file=sys.stderr)
-        return EXIT_FAILURE
+    _, completed = study(args.out, factors=tuple(args.factors))
     return EXIT_OK if completed else EXIT_FAILURE

@@ -1,97 +1,76 @@
-"""The signal flow of the paper's Fig. 4, used wherever a scenario does not state its own.
+"""The signal flow of the paper's Fig. 4, as the system template ``paper`` (``system: paper``).
 
 Kühn et al. (SIMPAR 2018), Fig. 4: the human's hand H_c and the exoskeleton's handle E_c are joined by
 the virtual spring-damper of the coupling FMU, which returns a wrench to each side (eq. 12); the process
 wrench acts on the exoskeleton's tool tip E_e (eq. 15). Every entry names an FMU instance; an entry whose
-FMUs are not all in a scenario is left out, so a scenario without an exoskeleton simply loses its links.
+FMUs are not all in a scenario is left out, so a scenario without an exoskeleton simply loses its links
+(:mod:`master.cosim.templates`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
+from master.cosim.scenario import InitialCopySpec, JointSpec, PowerBondSpec
+from master.cosim.templates import Template
 
-@dataclass(frozen=True)
-class Link:
-    """A connection ``source -> target``, both written ``fmu.variable`` (whole vectors)."""
+if TYPE_CHECKING:
+    from master.cosim.binding import System
 
-    source: str
-    target: str
-
-    @property
-    def fmus(self) -> tuple[str, str]:
-        return self.source.split(".", 1)[0], self.target.split(".", 1)[0]
-
-
-@dataclass(frozen=True)
-class PowerBond:
-    """A force/velocity port: ``force`` is a coupling output, ``velocity`` the receiving side's output.
-
-    The coupling computes the power it delivers as force · velocity with the velocity it was given;
-    the receiving side takes in force · velocity with the force it was given (its input) and its own
-    velocity. The difference between the two is the power residual of a non-iterative coupling.
-    """
-
-    force: str
-    velocity: str
-
-    @property
-    def fmus(self) -> tuple[str, str]:
-        return self.force.split(".", 1)[0], self.velocity.split(".", 1)[0]
-
-
-@dataclass(frozen=True)
-class InitialCopy:
-    """A value copied once in initialization mode from ``source`` to the parameter ``target``,
-    with the Boolean parameter ``enable`` of the target FMU set true so the FMU uses it."""
-
-    source: str
-    target: str
-    enable: str
-
-    @property
-    def fmus(self) -> tuple[str, str]:
-        return self.source.split(".", 1)[0], self.target.split(".", 1)[0]
-
-
-CONNECTIONS: tuple[Link, ...] = (
-    Link("human.hand_pose", "coupling.hand_pose"),
-    Link("human.hand_twist", "coupling.hand_twist"),
-    Link("exoskeleton.handle_pose", "coupling.handle_pose"),
-    Link("exoskeleton.handle_twist", "coupling.handle_twist"),
-    Link("coupling.F_Hc", "human.F_Hc"),
-    Link("coupling.F_Ec", "exoskeleton.F_Ec"),
+CONNECTIONS = (
+    "human.hand_pose -> coupling.hand_pose",
+    "human.hand_twist -> coupling.hand_twist",
+    "exoskeleton.handle_pose -> coupling.handle_pose",
+    "exoskeleton.handle_twist -> coupling.handle_twist",
+    "coupling.F_Hc -> human.F_Hc",
+    "coupling.F_Ec -> exoskeleton.F_Ec",
     # The coupling's stiffness and damping, for the sides' implicit integration of the spring.
-    Link("coupling.port_stiffness", "human.K_Hc"),
-    Link("coupling.port_damping", "human.D_Hc"),
-    Link("coupling.port_stiffness", "exoskeleton.K_Ec"),
-    Link("coupling.port_damping", "exoskeleton.D_Ec"),
+    "coupling.port_stiffness -> human.K_Hc",
+    "coupling.port_damping -> human.D_Hc",
+    "coupling.port_stiffness -> exoskeleton.K_Ec",
+    "coupling.port_damping -> exoskeleton.D_Ec",
     # The exoskeleton predicts the hand within a step from its twist (docs/coupling_and_process.md).
-    Link("human.hand_twist", "exoskeleton.v_Hc"),
-    Link("process.F_Ee", "exoskeleton.F_Ee"),
+    "human.hand_twist -> exoskeleton.v_Hc",
+    "process.F_Ee -> exoskeleton.F_Ee",
 )
 
 # The two ports of the coupling spring (eq. 12): wrench on the hand H_c, wrench on the handle E_c.
-POWER_BONDS: tuple[PowerBond, ...] = (
-    PowerBond("coupling.F_Hc", "human.hand_twist"),
-    PowerBond("coupling.F_Ec", "exoskeleton.handle_twist"),
+POWER_BONDS = (
+    PowerBondSpec(force="coupling.F_Hc", velocity="human.hand_twist"),
+    PowerBondSpec(force="coupling.F_Ec", velocity="exoskeleton.handle_twist"),
 )
 
 # The exoskeleton starts with its handle at the human hand, so the coupling spring starts relaxed.
-INITIAL_COPIES: tuple[InitialCopy, ...] = (
-    InitialCopy("human.hand_pose", "exoskeleton.handle_pose_init", "exoskeleton.init_from_handle_pose"),
+INITIAL_COPIES = (
+    InitialCopySpec(source="human.hand_pose", target="exoskeleton.handle_pose_init",
+                    enable="exoskeleton.init_from_handle_pose"),
 )
 
 # Gauss-Seidel order of Fig. 4: the human moves first, the coupling is evaluated with its newest hand
 # pose, then the exoskeleton follows with the process wrench of the same instant.
-ORDER: tuple[str, ...] = ("human", "coupling", "process", "exoskeleton")
+ORDER = ("human", "coupling", "process", "exoskeleton")
 
 # The monolithic algorithm integrates the human and the exoskeleton as one system (the reference of
 # the co-simulation), with the coupling spring's linearized law between the hand and the handle.
-JOINT: tuple[str, str] = ("human", "exoskeleton")
-JOINT_LAW: tuple[str, str] = ("coupling.port_stiffness", "coupling.port_damping")
+JOINT = JointSpec(sides=("human", "exoskeleton"), stiffness="coupling.port_stiffness",
+                  damping="coupling.port_damping")
+
+IMPLICIT_PORT_LAW = ("port_stiffness", "port_damping")
 
 
-def present(entries, fmus: set[str]) -> list:
-    """The entries whose FMUs are all in ``fmus``."""
-    return [entry for entry in entries if set(entry.fmus) <= fmus]
+def check(system: "System") -> str | None:
+    """The implicit coupling ports add the coupling's change within a step themselves; iterating
+    the step to its end-of-step wrench would count that stiffness twice."""
+    if system.scenario.algorithm.name != "iterative":
+        return None
+    ports = [w for w in system.wires if w.source.variable.name in IMPLICIT_PORT_LAW]
+    if not ports:
+        return None
+    return (f"'iterative' cannot be combined with the implicit coupling ports ({ports[0].source} -> "
+            f"{ports[0].target}); use gauss_seidel or jacobi, or give the scenario connections "
+            "without them")
+
+
+PAPER = Template(name="paper", connections=CONNECTIONS, power_bonds=POWER_BONDS,
+                 initialization=INITIAL_COPIES, order=ORDER, joint=JOINT, check=check)
+TEMPLATES = {PAPER.name: PAPER}

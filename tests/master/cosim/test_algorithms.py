@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from master.cosim import algorithms, scenario, simulation
+import master
+from master.cosim import algorithms, graph, scenario, simulation
 from master.cosim.scenario import Adaptive
 from tests.master.conftest import two_mass
 
@@ -54,7 +55,7 @@ def implicit(t: float, h: float) -> np.ndarray:
 
 def run(write_scenario, **changes):
     path = write_scenario(two_mass(**changes))
-    result = simulation.run(scenario.bind(scenario.load(path)))
+    result = simulation.run(master.bind(scenario.load(path)))
     assert result.completed, result.message
     return result
 
@@ -167,12 +168,12 @@ def test_derived_order_reproduces_fig4_and_puts_couplings_after_their_first_sour
     edges = {("human", "coupling"), ("exoskeleton", "coupling"), ("coupling", "human"),
              ("coupling", "exoskeleton"), ("process", "exoskeleton")}
     names = ["human", "coupling", "process", "exoskeleton"]
-    assert algorithms.derive_order(names, edges, {"coupling"}) == \
+    assert graph.derive_order(names, edges, {"coupling"}) == \
         ["process", "human", "coupling", "exoskeleton"]
     two = {("a", "s"), ("b", "s"), ("s", "a"), ("s", "b")}
-    assert algorithms.derive_order(["s", "a", "b"], two, {"s"}) == ["a", "s", "b"]
+    assert graph.derive_order(["s", "a", "b"], two, {"s"}) == ["a", "s", "b"]
 
 
 def test_default_order_of_the_two_mass_system(write_scenario):
-    system = scenario.bind(scenario.load(write_scenario(two_mass())))
+    system = master.bind(scenario.load(write_scenario(two_mass())))
     assert system.order == ["a", "spring", "b"]

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import master
 from master.cosim import scenario, simulation
 from master.cosim.scenario import ScenarioError
 from tests.master.conftest import two_mass
@@ -31,7 +32,7 @@ def monolithic(**options) -> dict:
 
 def run_two_mass(write_scenario, **changes):
     path = write_scenario(two_mass(**changes))
-    return simulation.run(scenario.bind(scenario.load(path)))
+    return simulation.run(master.bind(scenario.load(path)))
 
 
 def backward_euler(t: float, h: float) -> np.ndarray:
@@ -45,7 +46,7 @@ def backward_euler(t: float, h: float) -> np.ndarray:
 def test_two_masses_take_backward_euler_steps(write_scenario):
     result = run_two_mass(write_scenario, step=1e-3, algorithm=monolithic())
     assert result.completed, result.message
-    assert result.statistics["loop"] == "native"
+    assert result.statistics["executor"] == "native"
     reference = backward_euler(1.0, 1e-3)
     np.testing.assert_allclose(final_state(result), reference, rtol=1e-10, atol=1e-12)
     # and not the explicit exchange: Gauss-Seidel lands elsewhere by far more than rounding
@@ -87,7 +88,7 @@ def test_a_fixed_side_holds_still_and_the_other_feels_the_spring(write_scenario)
 def test_a_wrong_monolithic_setup_is_named(write_scenario, change, message):
     path = write_scenario(two_mass(**change))
     with pytest.raises(ScenarioError, match=message.replace(".", r"\.")):
-        scenario.bind(scenario.load(path))
+        master.bind(scenario.load(path))
 
 
 def test_a_side_without_a_joint_step_is_named(write_scenario):
@@ -113,7 +114,7 @@ HAND = [f"human.hand_pose[{i}]" for i in (1, 2, 3)]
 
 
 def drilling(overrides: list[str]):
-    system = scenario.bind(scenario.load(DRILLING, overrides))
+    system = master.bind(scenario.load(DRILLING, overrides))
     result = simulation.run(system)
     assert result.completed, result.message
     return result

@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pytest
 
+import master
 from master.cosim import results, scenario, simulation
 from master.cosim.results import ResultError
 from tests.master.conftest import two_mass
@@ -17,7 +18,7 @@ HAS_PARQUET = any(importlib.util.find_spec(m) for m in ("pyarrow", "fastparquet"
 
 @pytest.fixture
 def result(write_scenario):
-    run = simulation.run(scenario.bind(scenario.load(write_scenario(two_mass(stop=0.05)))))
+    run = simulation.run(master.bind(scenario.load(write_scenario(two_mass(stop=0.05)))))
     assert run.completed
     return run
 

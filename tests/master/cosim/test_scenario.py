@@ -1,4 +1,4 @@
-"""Scenario files: extends and overrides, mapping values onto FMU variables, Fig. 4 defaults."""
+"""Scenario files: extends and overrides, mapping values onto FMU variables, system templates."""
 
 from __future__ import annotations
 
@@ -6,8 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from master.cosim import scenario
-from master.paper import topology
+import master
+from master.cosim import binding, scenario, simulation
+from master.paper import report
 from master.fmu.interface import Variable
 from master.cosim.scenario import ScenarioError
 from tests.master.conftest import two_mass
@@ -57,7 +58,7 @@ def test_overrides_set_parameters_and_scenario_keys(write_scenario):
 
 
 def test_values_map_onto_scalar_elements(write_scenario):
-    system = scenario.bind(scenario.load(write_scenario(two_mass()), ["b.mode=fixed"]))
+    system = master.bind(scenario.load(write_scenario(two_mass()), ["b.mode=fixed"]))
     values = {str(s.port): s.values for s in system.settings}
     assert values["a.x0"] == [0.1, 0.0, -0.05]
     assert values["b.mode"] == [2]  # Enumeration item 'fixed' is value 2
@@ -66,40 +67,61 @@ def test_values_map_onto_scalar_elements(write_scenario):
 
 
 def test_matrices_are_row_major_and_shapes_are_checked():
-    assert scenario.convert(matrix(2, 3), [[1, 2, 3], [4, 5, 6]], "p", "s.yaml") == \
+    assert binding.convert(matrix(2, 3), [[1, 2, 3], [4, 5, 6]], "p", "s.yaml") == \
         [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
     assert matrix(2, 3).element_names()[:4] == ["W[1,1]", "W[1,2]", "W[1,3]", "W[2,1]"]
     with pytest.raises(ScenarioError, match="needs a list of 2 rows of 3 values, got 2 rows of 2"):
-        scenario.convert(matrix(2, 3), [[1, 2], [3, 4]], "p", "s.yaml")
+        binding.convert(matrix(2, 3), [[1, 2], [3, 4]], "p", "s.yaml")
     with pytest.raises(ScenarioError, match="a single value"):
-        scenario.convert(matrix(2, 3), 1.0, "p", "s.yaml")
+        binding.convert(matrix(2, 3), 1.0, "p", "s.yaml")
     with pytest.raises(ScenarioError, match="takes numbers"):
-        scenario.convert(matrix(1, 2), [["a", 1]], "p", "s.yaml")
+        binding.convert(matrix(1, 2), [["a", 1]], "p", "s.yaml")
 
 
-def test_fig4_defaults_keep_only_present_fmus():
-    fmus = {"human", "coupling"}
-    links = topology.present(topology.CONNECTIONS, fmus)
-    assert [(l.source, l.target) for l in links] == [
-        ("human.hand_pose", "coupling.hand_pose"), ("human.hand_twist", "coupling.hand_twist"),
-        ("coupling.F_Hc", "human.F_Hc"), ("coupling.port_stiffness", "human.K_Hc"),
-        ("coupling.port_damping", "human.D_Hc")]
-    assert [b.force for b in topology.present(topology.POWER_BONDS, fmus)] == ["coupling.F_Hc"]
-    assert topology.present(topology.INITIAL_COPIES, fmus) == []
+def named_like_the_paper(data: dict) -> dict:
+    """The two-mass system with its FMUs named as the paper's (mass a: human, spring: coupling)."""
+    renames = {"a": "human", "spring": "coupling"}
+
+    def rename(text: str) -> str:
+        fmu, dot, rest = text.partition(".")
+        return renames.get(fmu, fmu) + dot + rest
+
+    data["fmus"] = {renames.get(n, n): s for n, s in data["fmus"].items()}
+    data["parameters"] = {renames.get(n, n): v for n, v in (data.get("parameters") or {}).items()}
+    data["connections"] = [" -> ".join(rename(e.strip()) for e in c.split("->"))
+                           for c in data["connections"]]
+    data["power_bonds"] = [{k: rename(v) for k, v in b.items()} for b in data["power_bonds"]]
+    return data
 
 
-def test_default_connections_are_checked_against_the_fmus(write_scenario, test_fmus):
-    """An FMU named like a Fig. 4 subsystem must have its agreed variables."""
-    data = two_mass(connections=None, power_bonds=None)
-    data["fmus"] = {"human": data["fmus"]["a"], "coupling": data["fmus"]["spring"]}
-    data["parameters"] = {}
+def test_instance_names_carry_no_meaning_to_the_engine(write_scenario):
+    """FMUs named human and coupling are plain FMUs: no wiring, bonds or figures are implied."""
+    data = named_like_the_paper(two_mass(stop=0.05))
+    system = master.bind(scenario.load(write_scenario(data)))
+    assert sorted(system.interfaces) == ["b", "coupling", "human"]
+    assert len(system.wires) == len(data["connections"]) and not system.copies
     del data["connections"], data["power_bonds"]
-    with pytest.raises(ScenarioError, match=r"Fig. 4 default.*human.hand_pose: unknown variable"):
-        scenario.bind(scenario.load(write_scenario(data)))
+    bare = master.bind(scenario.load(write_scenario(data)))
+    assert bare.wires == [] and bare.bonds == [] and bare.copies == []
+    result = simulation.run(system)
+    assert result.completed, result.message
+    assert not report.covers(system)
+
+
+def test_a_named_system_template_is_checked_against_the_fmus(write_scenario):
+    """With `system: paper`, an FMU named like a Fig. 4 subsystem must have its agreed variables."""
+    data = named_like_the_paper(two_mass())
+    del data["connections"], data["power_bonds"]
+    data["system"] = "paper"
+    with pytest.raises(ScenarioError, match=r"of system paper.*human.hand_pose: unknown variable"):
+        master.bind(scenario.load(write_scenario(data)))
+    data["system"] = "nosuch"
+    with pytest.raises(ScenarioError, match=r"system: no system template 'nosuch' \(known: paper\)"):
+        master.bind(scenario.load(write_scenario(data)))
 
 
 def test_record_whole_fmus_or_single_variables(write_scenario):
-    system = scenario.bind(scenario.load(write_scenario(two_mass(record={"variables": ["spring",
+    system = master.bind(scenario.load(write_scenario(two_mass(record={"variables": ["spring",
                                                                                        "a.x"]}))))
     assert [str(p) for p in system.record] == ["spring.F_a", "spring.F_b", "spring.energy",
                                                "spring.power", "spring.port_stiffness",
@@ -111,7 +133,7 @@ def test_table_columns_follow_the_result_naming(write_scenario, tmp_path):
     data = two_mass(tables={"push": {"file": "force.csv", "connect": {"F": "b.F"}}})
     data["connections"] = [c for c in data["connections"] if not c.endswith("b.F")]
     data["power_bonds"] = data["power_bonds"][:1]
-    system = scenario.bind(scenario.load(write_scenario(data)))
+    system = master.bind(scenario.load(write_scenario(data)))
     (table,) = system.tables
     assert str(table.target) == "b.F" and table.values.shape == (2, 3)
 
@@ -122,4 +144,4 @@ def test_iterative_refuses_the_implicit_coupling_ports():
     drilling = Path(__file__).resolve().parents[3] / "scenarios" / "drilling.yaml"
     loaded = scenario.load(drilling, ["algorithm={name: iterative}"])
     with pytest.raises(ScenarioError, match="cannot be combined with the implicit coupling ports"):
-        scenario.bind(loaded)
+        master.bind(loaded)

@@ -7,13 +7,14 @@ import re
 import numpy as np
 import pytest
 
+import master
 from master.cosim import scenario, simulation
 from master.cosim.scenario import ScenarioError
 from tests.master.conftest import rewrite, two_mass
 
 
 def bind(write_scenario, data: dict, overrides=()):
-    return scenario.bind(scenario.load(write_scenario(data), list(overrides)))
+    return master.bind(scenario.load(write_scenario(data), list(overrides)))
 
 
 def test_initial_copy_starts_the_coupling_relaxed(write_scenario):
@@ -81,7 +82,7 @@ def test_divergence_names_the_fmu_the_time_and_the_variable(write_scenario):
     assert 0 < result.frame["time"].iloc[-1] < 5.0
 
 
-@pytest.mark.parametrize("name", ["jacobi", "gauss_seidel"])  # the Python loop, the C loop
+@pytest.mark.parametrize("name", ["iterative", "gauss_seidel"])  # the Python executor, the C executor
 def test_ctrl_c_keeps_the_rows_so_far(write_scenario, name):
     def progress(t: float) -> None:
         if t > 0.05:
@@ -90,7 +91,7 @@ def test_ctrl_c_keeps_the_rows_so_far(write_scenario, name):
     system = bind(write_scenario, two_mass(stop=1000.0, step=1e-3, algorithm={"name": name}))
     result = simulation.run(system, progress)
     assert result.status == "interrupted"
-    assert result.statistics["loop"] == ("native" if name == "gauss_seidel" else "python")
+    assert result.statistics["executor"] == ("native" if name == "gauss_seidel" else "python")
     assert 0.05 < result.frame["time"].iloc[-1] < 1000.0
 
 

@@ -11,6 +11,7 @@ import zipfile
 import numpy as np
 import pytest
 
+import master
 from master.fmu import build
 from master.cosim import scenario, simulation, ssp
 from tests.master.conftest import two_mass
@@ -71,7 +72,7 @@ def _variable(system, column: str):
 def test_two_mass_system_runs_the_same_in_libcosim(write_scenario, tmp_path):
     data = two_mass(stop=0.3, algorithm={"name": "jacobi"})
     data["parameters"]["b"]["mode"] = "free"
-    system = scenario.bind(scenario.load(write_scenario(data)))
+    system = master.bind(scenario.load(write_scenario(data)))
     path = ssp.export(system, tmp_path / "two_mass.ssp")
     with zipfile.ZipFile(path) as archive:  # one FMU file for the two instances of mass
         assert sorted(archive.namelist()) == ["SystemStructure.ssd", "resources/mass.fmu",
@@ -109,7 +110,7 @@ def coupling_system(tmp_path) -> dict:
 
 
 def test_coupling_and_process_fmus_run_the_same_in_libcosim(write_scenario, tmp_path):
-    system = scenario.bind(scenario.load(write_scenario(coupling_system(tmp_path))))
+    system = master.bind(scenario.load(write_scenario(coupling_system(tmp_path))))
     path = ssp.export(system, tmp_path / "coupled.ssp")
     with zipfile.ZipFile(path) as archive:
         ssd = archive.read("SystemStructure.ssd").decode()

@@ -1,10 +1,12 @@
-"""master/identify.py (``exocosim identify``) and the files of master/demonstration.py."""
+"""master.paper.identify (``exocosim identify``) and the files of master.paper.demonstration."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+import master
+from master import cli
 from master.paper import demonstration, identify
 from master.paper.synergies import Synergies, pca
 
@@ -14,7 +16,7 @@ needs_human = pytest.mark.skipif(not demonstration.DEFAULT_MODEL.is_file(),
 
 @needs_human
 def test_identify_writes_a_table_and_synergies_that_agree(tmp_path, capsys):
-    code = identify.main(["--output", str(tmp_path), "--dt", "0.05"])
+    code = cli.main(["identify", "--output", str(tmp_path), "--dt", "0.05"])
     assert code == 0
     assert "s = " in capsys.readouterr().out
     table = demonstration.read_table(tmp_path / demonstration.DEMO_FILE)
@@ -54,7 +56,7 @@ def test_identify_writes_a_table_and_synergies_that_agree(tmp_path, capsys):
     pytest.param(["--threshold", "0"], "variance threshold must be in", marks=needs_human),
 ])
 def test_bad_parameters_are_a_one_line_error(tmp_path, capsys, arguments, message):
-    code = identify.main(["--output", str(tmp_path), "--dt", "0.5", *arguments])
+    code = cli.main(["identify", "--output", str(tmp_path), "--dt", "0.5", *arguments])
     assert code == 2
     error = capsys.readouterr().err
     assert error.startswith(f"exocosim identify: {message}") and error.count("\n") == 1
@@ -66,11 +68,11 @@ def test_scenario_fragment_binds_to_the_human_fmu(tmp_path):
     12 x 12 W, and the latent table's columns all fit its interface."""
     from master.cosim import scenario
 
-    assert identify.main(["--output", str(tmp_path), "--dt", "0.5"]) == 0
+    assert cli.main(["identify", "--output", str(tmp_path), "--dt", "0.5"]) == 0
     (tmp_path / "run.yaml").write_text(
         f"extends: {demonstration.SCENARIO_FILE}\nfmus: {{human: human, exoskeleton: exoskeleton}}\n"
         "connections: []\ninitialization: []\nstop: 1.0\nstep: 0.001\n")
-    system = scenario.bind(scenario.load(tmp_path / "run.yaml"))
+    system = master.bind(scenario.load(tmp_path / "run.yaml"))
     settings = {str(s.port): s.values for s in system.settings}
     synergies = Synergies.load(tmp_path / demonstration.SYNERGY_FILE)
     assert settings["human.s"] == [synergies.s]

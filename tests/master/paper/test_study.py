@@ -6,6 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import master
 from master.paper import analysis, study
 from master.cosim import scenario
 
@@ -46,7 +47,7 @@ def test_stiffness_overrides_scale_the_springs():
 @pytest.mark.parametrize("name", [*study.DRILLING_STUDIES, study.STIFFNESS_STUDY])
 def test_every_study_scenario_binds_to_the_fmus(name):
     """Names, shapes, tables and connections of each study fit the FMUs' interfaces."""
-    system = scenario.bind(scenario.load(study.SCENARIOS / name))
+    system = master.bind(scenario.load(study.SCENARIOS / name))
     assert system.record
 
 

@@ -1,127 +1,23 @@
-/* The fixed-step run loop in C of Gauss-Seidel and of the monolithic algorithm (native_loop.py).
+/* The C executor: runs a fixed-step schedule (master/cosim/schedule.py) without Python in every
+ * step.
  *
- * native_loop.py hands over a flat schedule of one communication step: which FMI calls to make in
- * which order (read a connection into the input buffer, send an FMU its inputs, step an FMU), as
- * master.algorithms.GaussSeidel makes them through master.simulation.Network. This loop repeats that
- * schedule, interpolates the input tables, measures the power bonds, accumulates the run statistics
- * and records rows exactly as master.simulation._loop does, so both give the same numbers; only the
- * Python overhead of every step is gone. It returns to Python every few hundred steps (progress,
- * Ctrl-C) and on anything that needs Python's attention: a failed FMI call, a value that is no longer
- * finite, a full record.
+ * native.py hands over the operations of one communication step, as the algorithm describes them
+ * and the Python executor (master/cosim/executor.py) makes them, and the buffers they work on. This
+ * loop repeats that schedule, advances the time grid, accumulates the run statistics and records
+ * rows as the Python executor does, so both give the same numbers. It returns to Python every few
+ * hundred steps (progress, Ctrl-C) and on anything that needs Python's attention: a failed FMI call,
+ * a value that is no longer finite, a full record.
  *
- * The monolithic algorithm's schedule has one more operation: the joint step of two FMUs (the
- * human and the exoskeleton), one linearly implicit Euler step of both as one system with the
- * coupling spring between their ports taken at the end of the step (fmu_sources/shared/fmu.h,
- * "Joint steps"). */
+ * The monolithic algorithm's schedule has the joint step of two FMUs (OP_JOINT): one linearly
+ * implicit Euler step of both as one system with the coupling spring between their ports taken at
+ * the end of the step (the shared FMI layer's "Joint steps"). */
 #include <math.h>
+#include <stdbool.h>
 #include <stddef.h>
 #include <time.h>
 
-#include "fmi2Functions.h"
 #include "linear.h"
-
-/* Real values of one FMU bound to a buffer: fmi2GetReal/fmi2SetReal with their value references.
- * A recorded Integer, Enumeration or Boolean variable is a port too, marked `integer`: its get is
- * fmi2GetInteger or fmi2GetBoolean (FMI 2.0 passes both as int) into an int buffer. */
-typedef struct {
-    fmi2Component component;
-    fmi2GetRealTYPE *get;
-    fmi2SetRealTYPE *set;
-    const fmi2ValueReference *vrs;
-    size_t n;
-    double *buffer;
-    int integer;
-} Port;
-
-typedef struct {
-    fmi2Component component;
-    fmi2DoStepTYPE *do_step;
-} Fmu;
-
-/* The joint step's two calls into an FMU (fmi2_functions.c). */
-typedef fmi2Status JointSystemTYPE(fmi2Component, fmi2Real t, fmi2Real h, fmi2Real A[],
-                                   fmi2Real b[], fmi2Real J[], fmi2Real twist[]);
-typedef fmi2Status JointFinishTYPE(fmi2Component, fmi2Real t, fmi2Real h, fmi2Real y[],
-                                   const fmi2Real force[]);
-
-typedef struct {
-    fmi2Component component;
-    JointSystemTYPE *system;
-    JointFinishTYPE *finish;
-    int n;   /* coordinates */
-    int fmu; /* index into fmus (timing, errors) */
-} Side;
-
-/* Two sides joined at their ports by a spring-damper whose law, linearized per world axis, is K and
- * D (read by the schedule from the coupling before the joint step). The force acts on side 0 with
- * the sign of -K (x_0 - x_1), on side 1 with the opposite. */
-typedef struct {
-    Side side[2];
-    const double *K, *D;
-    double *work; /* joint_work_size(n_0, n_1) doubles */
-} Joint;
-
-enum { OP_GET = 0, OP_SET = 1, OP_STEP = 2, OP_JOINT = 3 };
-
-typedef struct {
-    int code;  /* OP_GET, OP_SET (index into ports), OP_STEP (into fmus) or OP_JOINT (into joints) */
-    int index;
-} Operation;
-
-/* A table input: rows of (time, values), linear or held between rows, end rows held outside. */
-typedef struct {
-    const double *times;
-    const double *values; /* rows x width, row-major */
-    int rows, width, hold;
-    double *target;       /* where the values go in the input buffer */
-    int cursor;           /* rows up to here have times <= the last time asked for */
-} Table;
-
-/* A power bond as master.simulation._BondMeter: the coupling's force and the side's velocity,
- * read by the schedule after the steps, and the held values the other side stepped with. */
-typedef struct {
-    const double *force_out, *velocity_out, *force_held, *velocity_held;
-    int n;
-} Bond;
-
-typedef struct {
-    const Fmu *fmus;
-    const Port *ports;
-    const Operation *schedule;
-    int schedule_length;
-    const Joint *joints;
-    Table *tables;
-    int table_count;
-    const Bond *bonds;
-    int bond_count;
-    double *bond_residual;    /* W per bond, the last step's */
-    const double *inputs;     /* every fed input (checked for finite values after each step) */
-    int input_count;
-    const int *record_ports;  /* ports read into each recorded row, in order */
-    int record_count;
-    double *rows;             /* the recorder's rows: time, step, iterations, energy residual,
-                                 power residual per bond, then the record ports' values */
-    int row_width;
-    long row_capacity;
-    double *fmu_seconds;      /* wall seconds in doStep, per FMU (added to) */
-    double start, stop, step, interval;
-    long steps_total;
-} Loop;
-
-/* Where the run stands; kept by Python between calls. */
-typedef struct {
-    long k;                       /* steps done */
-    double t;
-    double next_record;
-    long rows;                    /* rows recorded */
-    double simulated_time, energy_residual, energy_residual_abs, power_residual_max;
-    double step_min, step_max;
-    int failed_code, failed_index; /* the FMI call that failed: OP_ code and its port or FMU */
-    int fmi_status;
-} State;
-
-enum { RUN_PAUSED = 0, RUN_DONE = 1, RUN_FMI_FAILED = 2, RUN_INPUT_NOT_FINITE = 3,
-       RUN_RECORD_NOT_FINITE = 4, RUN_RECORD_FULL = 5, RUN_JOINT_SINGULAR = 6 };
+#include "native.h"
 
 static double now(void) {
     struct timespec ts;
@@ -129,11 +25,14 @@ static double now(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* As master.simulation.interpolate; time only moves forward, so the search resumes at a cursor. */
-static void apply_table(Table *t, double time) {
-    int i = t->cursor;
-    while (i < t->rows && t->times[i] <= time) i++; /* first row after time */
-    t->cursor = i;
+/* As master.cosim.tables.interpolate, with the same arithmetic. */
+static void apply_table(const Table *t, double time) {
+    int lo = 0, hi = t->rows; /* the first row after time, by bisection (numpy's side="right") */
+    while (lo < hi) {
+        int mid = (lo + hi) / 2;
+        if (t->times[mid] <= time) lo = mid + 1; else hi = mid;
+    }
+    int i = lo;
     const double *before = t->values + (size_t)(i > 0 ? i - 1 : 0) * t->width;
     if (i == 0 || i == t->rows || t->hold) {
         for (int j = 0; j < t->width; j++) t->target[j] = i == 0 ? t->values[j] : before[j];
@@ -163,7 +62,6 @@ static int failed(State *s, int code, int index, fmi2Status status) {
     return 0;
 }
 
-/* The size of a joint's scratch memory for sides of n0 and n1 coordinates. */
 long joint_work_size(int n0, int n1) {
     long n = n0 + n1;
     return n0 * n0 + n1 * n1 + 2 * n + 6 * n + 12 + n * n + 6 * n; /* A_i, b, y, G, twists, A, J */
@@ -256,48 +154,73 @@ static int joint_step(const Loop *loop, State *s, const Joint *j, double t, doub
     return 1;
 }
 
-/* One step from t over h: the schedule (ending with the bonds' reads), then the bonds' power
- * residuals. Returns 0, or the RUN_ code of what stopped it. */
+/* A port's call: OP_GET reads the FMU's values into the buffer, OP_SET sends them. */
+static fmi2Status port_call(const Port *p, int code) {
+    return code == OP_GET ? p->get(p->component, p->vrs, p->n, p->buffer)
+                          : p->set(p->component, p->vrs, p->n, p->buffer);
+}
+
+/* Both sides of every bond, then its power residual: P_coupling - P_side. */
+static int measure_bonds(const Loop *loop, State *s) {
+    for (int b = 0; b < loop->bond_count; b++) {
+        const Bond *bond = &loop->bonds[b];
+        const int reads[2] = {bond->force_port, bond->velocity_port};
+        for (int r = 0; r < 2; r++) {
+            fmi2Status status = port_call(&loop->ports[reads[r]], OP_GET);
+            if (status > fmi2Warning) return failed(s, OP_GET, reads[r], status);
+        }
+        loop->bond_residual[b] = dot(bond->force_out, bond->velocity_held, bond->n) -
+                                 dot(bond->force_held, bond->velocity_out, bond->n);
+    }
+    return 1;
+}
+
+/* One step from t over h: the schedule's operations in order. Returns 0, or the RUN_ code of what
+ * stopped it. */
 static int step(const Loop *loop, State *s, double t, double h) {
-    for (int i = 0; i < loop->table_count; i++) apply_table(&loop->tables[i], t);
     for (int i = 0; i < loop->schedule_length; i++) {
         const Operation op = loop->schedule[i];
-        fmi2Status status;
-        if (op.code == OP_JOINT) {
-            int done = joint_step(loop, s, &loop->joints[op.index], t, h);
-            if (done != 1) return done == 0 ? RUN_FMI_FAILED : RUN_JOINT_SINGULAR;
-            continue;
-        }
-        if (op.code == OP_STEP) {
+        fmi2Status status = fmi2OK;
+        switch (op.code) {
+        case OP_GET:
+        case OP_SET:
+            status = port_call(&loop->ports[op.index], op.code);
+            break;
+        case OP_STEP: {
             const Fmu *f = &loop->fmus[op.index];
             double begin = now();
             status = f->do_step(f->component, t, h, fmi2True);
             loop->fmu_seconds[op.index] += now() - begin;
-        } else {
-            const Port *p = &loop->ports[op.index];
-            status = op.code == OP_GET ? p->get(p->component, p->vrs, p->n, p->buffer)
-                                       : p->set(p->component, p->vrs, p->n, p->buffer);
+            break;
+        }
+        case OP_JOINT: {
+            int done = joint_step(loop, s, &loop->joints[op.index], t, h);
+            if (done != 1) return done == 0 ? RUN_FMI_FAILED : RUN_JOINT_SINGULAR;
+            continue;
+        }
+        case OP_TABLES:
+            for (int k = 0; k < loop->table_count; k++)
+                apply_table(&loop->tables[k], op.index ? t + h : t);
+            continue;
+        case OP_BONDS:
+            if (!measure_bonds(loop, s)) return RUN_FMI_FAILED;
+            continue;
         }
         if (status > fmi2Warning) {
             failed(s, op.code, op.index, status);
             return RUN_FMI_FAILED;
         }
     }
-    for (int b = 0; b < loop->bond_count; b++) {
-        const Bond *bond = &loop->bonds[b];
-        loop->bond_residual[b] = dot(bond->force_out, bond->velocity_held, bond->n) -
-                                 dot(bond->force_held, bond->velocity_out, bond->n);
-    }
     return 0;
 }
 
-/* One row, as master.simulation.Recorder.record: RUN_FMI_FAILED, RUN_RECORD_NOT_FINITE or 0. */
+/* One row, as master.cosim.recording.Recorder.record: RUN_FMI_FAILED, RUN_RECORD_NOT_FINITE or 0. */
 static int record(const Loop *loop, State *s, double t, double h) {
     double *row = loop->rows + (size_t)s->rows * loop->row_width;
     double *out = row;
     *out++ = t;
     *out++ = h;
-    *out++ = 1.0; /* iterations: Gauss-Seidel and monolithic take one pass */
+    *out++ = 1.0; /* iterations: a schedule takes one pass */
     *out++ = s->energy_residual;
     for (int b = 0; b < loop->bond_count; b++) *out++ = loop->bond_residual[b];
     double *values = out;
@@ -321,7 +244,6 @@ static int record(const Loop *loop, State *s, double t, double h) {
     return all_finite(values, out - values) ? 0 : RUN_RECORD_NOT_FINITE;
 }
 
-/* Steps until `until` steps are done (or the run ends or needs Python); returns a RUN_ code. */
 int native_run(const Loop *loop, State *s, long until) {
     const double tiny = 1e-9 * loop->step;
     if (until > loop->steps_total) until = loop->steps_total;
@@ -355,4 +277,33 @@ int native_run(const Loop *loop, State *s, long until) {
         }
     }
     return s->k == loop->steps_total ? RUN_DONE : RUN_PAUSED;
+}
+
+#define SIZE(S) out[n++] = sizeof(S)
+#define AT(S, f) out[n++] = offsetof(S, f)
+
+size_t native_layout(size_t *all, size_t capacity) {
+    size_t out[128], n = 0;
+    SIZE(Port); AT(Port, component); AT(Port, get); AT(Port, set); AT(Port, vrs); AT(Port, n);
+    AT(Port, buffer); AT(Port, integer);
+    SIZE(Fmu); AT(Fmu, component); AT(Fmu, do_step);
+    SIZE(Side); AT(Side, component); AT(Side, system); AT(Side, finish); AT(Side, n); AT(Side, fmu);
+    SIZE(Joint); AT(Joint, side); AT(Joint, K); AT(Joint, D); AT(Joint, work);
+    SIZE(Operation); AT(Operation, code); AT(Operation, index);
+    SIZE(Table); AT(Table, times); AT(Table, values); AT(Table, rows); AT(Table, width);
+    AT(Table, hold); AT(Table, target);
+    SIZE(Bond); AT(Bond, force_port); AT(Bond, velocity_port); AT(Bond, force_out);
+    AT(Bond, velocity_out); AT(Bond, force_held); AT(Bond, velocity_held); AT(Bond, n);
+    SIZE(Loop); AT(Loop, fmus); AT(Loop, ports); AT(Loop, schedule); AT(Loop, schedule_length);
+    AT(Loop, joints); AT(Loop, tables); AT(Loop, table_count); AT(Loop, bonds);
+    AT(Loop, bond_count); AT(Loop, bond_residual); AT(Loop, inputs); AT(Loop, input_count);
+    AT(Loop, record_ports); AT(Loop, record_count); AT(Loop, rows); AT(Loop, row_width);
+    AT(Loop, row_capacity); AT(Loop, fmu_seconds); AT(Loop, start); AT(Loop, stop);
+    AT(Loop, step); AT(Loop, interval); AT(Loop, steps_total);
+    SIZE(State); AT(State, k); AT(State, t); AT(State, next_record); AT(State, rows);
+    AT(State, simulated_time); AT(State, energy_residual); AT(State, energy_residual_abs);
+    AT(State, power_residual_max); AT(State, step_min); AT(State, step_max);
+    AT(State, failed_code); AT(State, failed_index); AT(State, fmi_status);
+    for (size_t i = 0; i < n && i < capacity; i++) all[i] = out[i];
+    return n;
 }

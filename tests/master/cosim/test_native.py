@@ -1,4 +1,4 @@
-"""master.cosim.native_loop: the C run loop gives the Python loop's numbers, errors and statistics.
+"""master.cosim.native: the C run loop gives the Python loop's numbers, errors and statistics.
 
 Both loops make the same FMI calls with the same values in the same order, so every recorded FMU
 value must agree to the last bit; a loop that skipped an exchange, stepped in another order,
@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from master.cosim import native_loop, scenario, simulation
+import master
+from master.cosim import native, recording, scenario, simulation
 from tests.master.conftest import two_mass
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -24,13 +25,13 @@ SAME_STATISTICS = ("steps", "iterations_total", "iterations_max", "simulated_tim
                    "step_max")
 
 
-def both_loops(path: Path, overrides: list[str]) -> tuple:
-    overrides = ["algorithm.name=gauss_seidel", *overrides]
+def both_loops(path: Path, overrides: list[str], algorithm: str = "gauss_seidel") -> tuple:
+    overrides = [f"algorithm.name={algorithm}", *overrides]
     runs = []
-    for native in ("true", "false"):
-        system = scenario.bind(scenario.load(path, [*overrides, f"algorithm.native={native}"]))
+    for in_c in ("true", "false"):
+        system = master.bind(scenario.load(path, [*overrides, f"algorithm.native={in_c}"]))
         runs.append(simulation.run(system))
-    assert [r.statistics["loop"] for r in runs] == ["native", "python"]
+    assert [r.statistics["executor"] for r in runs] == ["native", "python"]
     return tuple(runs)
 
 
@@ -60,7 +61,7 @@ def test_the_paper_scenario_runs_the_same_in_c_and_in_python():
     assert np.abs(native.vector("coupling.F_Hc")).max() > 0.1
 
 
-def test_booleans_are_recorded_as_the_python_loop_records_them():
+def test_booleans_are_recorded_as_the_python_executor_records_them():
     # the process drills from 0.1 to 0.2 s (its Boolean `drilling` switches on and off)
     windows = ["process.t_contact=[0.1, 6, 7, 8, 9, 10, 11, 12]",
                "process.t_depth=[0.2, 6.5, 7.5, 8.5, 9.5, 10.5, 11.5, 12.5]",
@@ -76,8 +77,9 @@ def test_booleans_are_recorded_as_the_python_loop_records_them():
     ["stop=0.2005"],                     # a last, shorter step
     ["b.fail_time=0.3"],                 # an FMU fails mid-run: the same message, rows so far
 ])
-def test_two_masses_run_the_same_in_c_and_in_python(write_scenario, overrides):
-    native, python = both_loops(write_scenario(two_mass(stop=0.5)), overrides)
+@pytest.mark.parametrize("algorithm", ["gauss_seidel", "jacobi"])
+def test_two_masses_run_the_same_in_c_and_in_python(write_scenario, overrides, algorithm):
+    native, python = both_loops(write_scenario(two_mass(stop=0.5)), overrides, algorithm)
     assert_same(native, python)
 
 
@@ -87,7 +89,7 @@ def test_a_failure_names_the_fmu_and_the_time(write_scenario):
     assert "b: fmi2DoStep(t=0.3" in native.message and "failing on purpose" in native.message
 
 
-def test_divergence_is_caught_with_the_python_loop_message(write_scenario):
+def test_divergence_is_caught_with_the_python_executor_message(write_scenario):
     """Gauss-Seidel on a spring so stiff that it oscillates explosively at this step."""
     native, python = both_loops(write_scenario(two_mass(step=0.01, stop=5.0)), ["spring.k=1e9"])
     assert native.status == "failed" and "diverged" in native.message
@@ -95,31 +97,31 @@ def test_divergence_is_caught_with_the_python_loop_message(write_scenario):
 
 
 def test_rows_beyond_the_preallocation_are_kept(write_scenario, monkeypatch):
-    monkeypatch.setattr(simulation, "_PREALLOCATED_VALUES", 1)  # 1024 rows, then the array grows
+    monkeypatch.setattr(recording, "_PREALLOCATED_VALUES", 1)  # 1024 rows, then the array grows
     native, python = both_loops(write_scenario(two_mass(stop=3.0)), [])
     assert len(native.frame) == 3001
     assert_same(native, python)
 
 
-def test_the_python_loop_runs_what_the_c_loop_does_not(write_scenario):
+def test_the_python_executor_runs_what_the_c_executor_does_not(write_scenario):
     def applies(overrides: list[str]) -> bool:
         data = two_mass(algorithm={"name": "gauss_seidel"})
-        return native_loop.applies(scenario.bind(scenario.load(write_scenario(data), overrides)))
+        return native.applies(master.bind(scenario.load(write_scenario(data), overrides)))
 
     assert applies([])
+    assert applies(["algorithm.name=jacobi"])
     assert not applies(["algorithm.native=false"])
-    assert not applies(["algorithm.name=jacobi"])
     assert not applies(["algorithm.name=iterative"])
     assert not applies(["algorithm.adaptive={min_step: 1e-4, max_step: 1e-2}"])
 
 
-def test_without_a_c_compiler_the_python_loop_runs(write_scenario, monkeypatch, caplog):
-    monkeypatch.setattr(native_loop, "_library", None)
-    monkeypatch.setattr(native_loop, "_compile_failed", False)
-    monkeypatch.setattr(native_loop, "CFLAGS", [*native_loop.CFLAGS, "-DVERSION_NOT_BUILT_YET"])
+def test_without_a_c_compiler_the_python_executor_runs(write_scenario, monkeypatch, caplog):
+    monkeypatch.setattr(native, "_library", None)
+    monkeypatch.setattr(native, "_compile_failed", False)
+    monkeypatch.setattr(native, "CFLAGS", [*native.CFLAGS, "-DVERSION_NOT_BUILT_YET"])
     monkeypatch.setenv("CC", "no-such-compiler")
-    system = scenario.bind(scenario.load(write_scenario(two_mass(algorithm={"name": "gauss_seidel"}))))
-    with caplog.at_level("WARNING", logger="exocosim.native_loop"):
+    system = master.bind(scenario.load(write_scenario(two_mass(algorithm={"name": "gauss_seidel"}))))
+    with caplog.at_level("WARNING", logger="exocosim.native"):
         result = simulation.run(system)
-    assert result.completed and result.statistics["loop"] == "python"
+    assert result.completed and result.statistics["executor"] == "python"
     assert "could not be compiled" in caplog.text

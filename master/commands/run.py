@@ -1,0 +1,80 @@
+"""``exocosim run``: run a scenario, write its results, and the paper's figures for a paper run."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import master
+from master.commands.progress import ProgressBar
+from master.errors import EXIT_FAILURE, EXIT_OK
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scenario", type=Path)
+    parser.add_argument("--out", type=Path, default=None,
+                        help="folder of the result files and figures "
+                             "(default: results/SCENARIO_NAME/)")
+    parser.add_argument("--no-figures", action="store_true",
+                        help="write the results only, no figures and summary")
+    add_overrides(parser)
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def add_overrides(parser: argparse.ArgumentParser) -> None:
+    """The ``--set NAME=VALUE`` option of every command that loads a scenario."""
+    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a parameter (fmu.variable=value, value in YAML) or a "
+                             "scenario key (stop=2, algorithm.name=jacobi); repeatable")
+
+
+def command(args: argparse.Namespace) -> int:
+    from master.cosim import results, simulation
+    from master.paper import report
+
+    loaded = master.load_scenario(args.scenario, args.overrides)
+    out_dir = args.out if args.out is not None else Path("results") / args.scenario.stem
+    output = out_dir / (loaded.output or f"{args.scenario.stem}.csv")
+    results.check_writable(output)
+    system = master.bind(loaded)
+    bar = None if args.quiet or not sys.stderr.isatty() else ProgressBar(loaded.start, loaded.stop)
+    result = simulation.run(system, bar)
+    if bar:
+        bar.close()
+    path = results.write(result, output)
+    summary = _summary(result.statistics, bool(system.bonds))
+    if result.completed:
+        print(f"{summary}; results: {path}")
+        if not args.no_figures and report.covers(system):
+            _figures(path)
+        return EXIT_OK
+    print(f"exocosim run: {result.message}", file=sys.stderr)
+    print(f"{result.status}: {summary}; partial results: {path}")
+    return EXIT_FAILURE
+
+
+def _summary(stats: dict, bonds: bool) -> str:
+    factor = stats.get("real_time_factor") or 0.0
+    summary = (f"{stats['simulated_time']:.6g} s simulated in {stats['wall_time']:.3g} s "
+               f"({factor:.3g}x real time), {stats['steps']} steps")
+    if stats["rollbacks"]:
+        summary += f", {stats['rollbacks']} rollbacks (at most {stats['iterations_max']} passes)"
+    if stats["unconverged_steps"]:
+        summary += f", {stats['unconverged_steps']} steps not converged"
+    if bonds:
+        summary += f", energy residual {stats['energy_residual']:.3g} J"
+    return summary
+
+
+def _figures(result_file: Path) -> None:
+    """The report's figures and summary for one run, beside its results (a run's figures are a
+    by-product: if they cannot be made, say so and keep the results)."""
+    from master.paper import report
+
+    try:
+        written = report.report([result_file], result_file.parent)
+    except Exception as error:  # noqa: BLE001 - the run itself succeeded
+        print(f"exocosim run: no figures: {error}", file=sys.stderr)
+        return
+    print(f"figures and summary: {', '.join(p.name for p in written)} in {result_file.parent}")

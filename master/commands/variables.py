@@ -1,0 +1,36 @@
+"""``exocosim variables``: the variables of an FMU, with units and start values."""
+
+from __future__ import annotations
+
+import argparse
+
+from master.cosim import binding
+from master.errors import EXIT_OK
+from master.fmu import interface
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("fmu", help="FMU name in fmu_sources/, .fmu file or source folder")
+
+
+def command(args: argparse.Namespace) -> int:
+    iface = interface.read(binding.fmu_file(args.fmu))
+    print(f"{iface.model_name} ({iface.path}): {iface.model_description.description or ''}".rstrip())
+    rows = [("name", "type", "causality", "variability", "unit", "start", "description")]
+    for v in iface.variables.values():
+        kind = v.type if not v.shape else f"{v.type}[{v.shape_text()}]"
+        rows.append((v.name, kind, v.causality, v.variability, v.unit or "-",
+                     _start_text(v), v.description))
+    widths = [max(len(r[i]) for r in rows) for i in range(6)]
+    for row in rows:
+        print("  ".join(cell.ljust(w) for cell, w in zip(row, widths)) + "  " + row[6])
+    return EXIT_OK
+
+
+def _start_text(v: interface.Variable) -> str:
+    if v.start is None:
+        return "-"
+    values = [v.items[s - 1] if v.items and isinstance(s, int) and 0 < s <= len(v.items) else s
+              for s in v.start]
+    text = ", ".join(f"{x:g}" if isinstance(x, float) else str(x) for x in values[:4])
+    return text if len(values) == 1 else f"[{text}{', ...' if len(values) > 4 else ''}]"

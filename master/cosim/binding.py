@@ -1,0 +1,538 @@
+"""Binding a scenario to its FMUs: every name resolved, every connection and value checked.
+
+:func:`bind` loads the interface of each FMU (building the project's FMUs on demand) and turns a
+:class:`master.cosim.scenario.Scenario` into a :class:`System`: ports instead of names, values
+flattened for FMI, table columns read, the Gauss-Seidel and exchange orders derived. A system
+template (``system:``, :mod:`master.cosim.templates`) fills in what the scenario leaves unsaid.
+Every mistake raises a one-line :class:`~master.cosim.scenario.ScenarioError`.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, NoReturn
+
+import numpy as np
+import pandas as pd
+
+from master.cosim import graph
+from master.cosim.scenario import Scenario, ScenarioError, Table, is_fmu_path
+from master.cosim.templates import Template
+from master.fmu import interface
+from master.fmu.interface import Interface, Variable
+
+
+# ---- the bound system ------------------------------------------------------------------------
+
+@dataclass
+class Port:
+    """A whole variable of one FMU instance."""
+
+    fmu: str
+    variable: Variable
+
+    def __str__(self) -> str:
+        return f"{self.fmu}.{self.variable.name}"
+
+
+@dataclass
+class Wire:
+    """A connection of an output to an input of the same size."""
+
+    source: Port
+    target: Port
+
+
+@dataclass
+class Setting:
+    """Values given to a parameter (or a constant input) before initialization, flattened."""
+
+    port: Port
+    values: list
+
+
+@dataclass
+class TableInput:
+    """One input fed from a table column group, interpolated at each communication point."""
+
+    name: str
+    target: Port
+    times: np.ndarray
+    values: np.ndarray      # (len(times), target size)
+    interpolation: str
+
+
+@dataclass
+class Bond:
+    """A power bond with the two connections that carry its force and its velocity."""
+
+    force: Wire             # coupling output -> receiving side's input
+    velocity: Wire          # receiving side's output -> coupling input
+
+    @property
+    def label(self) -> str:
+        return str(self.force.source)
+
+
+@dataclass
+class Joint:
+    """monolithic: the two sides integrated as one system and the coupling law between them."""
+
+    sides: tuple[str, str]
+    stiffness: Port
+    damping: Port
+
+
+@dataclass
+class Copy:
+    """A value copied in initialization mode, and the Boolean parameter that enables it."""
+
+    source: Port
+    target: Port
+    enable: Port | None
+
+
+@dataclass
+class System:
+    """A scenario bound to its FMUs: everything the simulation needs, checked."""
+
+    scenario: Scenario
+    interfaces: dict[str, Interface]
+    settings: list[Setting]
+    wires: list[Wire]
+    tables: list[TableInput]
+    bonds: list[Bond]
+    copies: list[Copy]
+    order: list[str]              # Gauss-Seidel stepping order
+    exchange_order: list[str]     # feedthrough FMUs after the feedthrough FMUs feeding them
+    feedthrough: set[str]         # FMUs with a connected output depending directly on inputs
+    record: list[Port]
+    joint: Joint | None = None    # monolithic: the jointly integrated pair
+
+
+def bind(scenario: Scenario, templates: Mapping[str, Template] | None = None) -> System:
+    """Load the FMU interfaces of a scenario (building FMUs on demand) and check it against them.
+
+    =========  ====================================================================================
+    scenario   a loaded scenario (:func:`master.cosim.scenario.load`)
+    templates  the system templates a scenario's ``system:`` may name, by name
+    =========  ====================================================================================
+    """
+    where = scenario.source or Path("scenario")
+    template = _template(scenario, templates or {}, where)
+    interfaces = {n: _interface(n, s, where) for n, s in scenario.fmus.items()}
+    return _Binder(scenario, where, interfaces, template).system()
+
+
+def _template(scenario: Scenario, templates: Mapping[str, Template], where: Path) -> Template:
+    if scenario.system is None:
+        return Template(name="")
+    if scenario.system not in templates:
+        known = ", ".join(templates) or "none"
+        raise ScenarioError(f"{where}: system: no system template {scenario.system!r} "
+                            f"(known: {known})")
+    return templates[scenario.system]
+
+
+def fmu_file(spec: str) -> Path:
+    """The FMU file of an ``fmus:`` entry: a .fmu path, a source folder, or a name in fmu_sources/.
+
+    Source folders are built on demand; a ScenarioError says what is wrong with ``spec``.
+    """
+    from master.fmu import build, declaration  # the build needs a compiler: import it only when used
+
+    try:
+        if spec.endswith(".fmu"):
+            return Path(spec)
+        source = Path(spec)
+        if is_fmu_path(spec):
+            if not (source / "model.yaml").is_file():
+                raise ScenarioError(f"{spec} is neither an .fmu file nor an FMU source folder "
+                                    "(with model.yaml)")
+            out_dir = build.REPO / "build" / "fmus"
+            return build.ensure_built([source.name], root=source.parent, out_dir=out_dir)[source.name]
+        available = build.source_dirs()
+        if spec not in available:
+            close = difflib.get_close_matches(spec, available, n=3)
+            hint = f"closest: {', '.join(close)}" if close else f"available: {', '.join(available)}"
+            raise ScenarioError(f"no FMU named {spec!r} in fmu_sources/ ({hint})")
+        return build.ensure_built([spec])[spec]
+    except (build.BuildError, declaration.DeclarationError) as error:
+        first = str(error).splitlines()[0]
+        raise ScenarioError(f"building {spec} failed: {first}") from None
+
+
+def _interface(name: str, spec: str, where: Path) -> Interface:
+    try:
+        return interface.read(fmu_file(spec))
+    except (ScenarioError, interface.InterfaceError) as error:
+        raise ScenarioError(f"{where}: fmus.{name}: {error}") from None
+
+
+class _Binder:
+    """Checks one scenario against its FMU interfaces, building the :class:`System` step by step."""
+
+    def __init__(self, scenario: Scenario, where: Path, interfaces: dict[str, Interface],
+                 template: Template):
+        self.scenario = scenario
+        self.where = where
+        self.interfaces = interfaces
+        self.template = template
+
+    def fail(self, place: str, message: str) -> NoReturn:
+        raise ScenarioError(f"{self.where}: {place}: {message}")
+
+    def check_template(self, system: "System") -> None:
+        problem = self.template.check(system) if self.template.check else None
+        if problem:
+            self.fail(f"system {self.template.name}", problem)
+
+    def joint(self, record: list[Port]) -> Joint | None:
+        """monolithic: the pair and the law, checked (fixed steps in the native loop, no String
+        recorded)."""
+        a = self.scenario.algorithm
+        if a.name != "monolithic":
+            return None
+        if not a.native:
+            self.fail("algorithm.native", "the monolithic algorithm runs in the native loop only")
+        if a.adaptive is not None:
+            self.fail("algorithm.adaptive", "the monolithic algorithm takes fixed steps")
+        spec = a.joint
+        given = self.template.joint
+        sides = spec.sides or given.sides
+        stiffness, damping = spec.stiffness or given.stiffness, spec.damping or given.damping
+        if sides is None or stiffness is None or damping is None:
+            self.fail("algorithm.joint", "a monolithic run names its two sides and the coupling "
+                      "outputs of their law (sides, stiffness, damping)")
+        for fmu in sides:
+            if fmu not in self.interfaces:
+                self.fail("algorithm.joint.sides", f"no FMU {fmu!r} in this scenario")
+        if sides[0] == sides[1]:
+            self.fail("algorithm.joint.sides", f"two different FMUs are needed, got {sides[0]!r} "
+                      "twice")
+        law = [self.port(text, f"algorithm.joint.{what}", ("output",), "the law is an output")
+               for what, text in (("stiffness", stiffness), ("damping", damping))]
+        for port in law:
+            if port.variable.size != 6 or port.variable.type != "Real":
+                self.fail("algorithm.joint", f"{port} must be 6 Real values (per world axis: "
+                          f"translation, rotation), it is {port.variable.shape_text()}")
+        bad = [p for p in record if p.variable.type == "String"]
+        if bad:
+            self.fail("record", f"{bad[0]} is a String: a monolithic run records numbers only")
+        return Joint(tuple(sides), law[0], law[1])
+
+    def system(self) -> System:
+        wires = self.wires()
+        tables = self.tables()
+        settings = self.settings(wires, tables)
+        self.check_inputs_fed(wires, tables, settings)
+        edges = {(w.source.fmu, w.target.fmu) for w in wires}
+        # An FMU counts as feedthrough where one of its connected outputs depends on its inputs.
+        feedthrough = {w.source.fmu for w in wires if w.source.variable.feedthrough}
+        try:
+            exchange = graph.exchange_order(list(self.interfaces), edges, feedthrough)
+        except ValueError as error:
+            self.fail("connections", str(error))
+        record = self.record()
+        system = System(scenario=self.scenario, interfaces=self.interfaces, settings=settings,
+                        wires=wires, tables=tables, bonds=self.bonds(wires), copies=self.copies(),
+                        order=self.order(edges, feedthrough), exchange_order=exchange,
+                        feedthrough=feedthrough, record=record, joint=self.joint(record))
+        self.check_template(system)
+        return system
+
+    # -- names --
+
+    def port(self, text: str, place: str, causalities: tuple[str, ...] | None = None,
+             role: str = "") -> Port:
+        fmu, dot, name = text.partition(".")
+        if fmu not in self.interfaces:
+            close = difflib.get_close_matches(fmu, self.interfaces, n=3)
+            hint = f" (closest: {', '.join(close)})" if close else ""
+            self.fail(place, f"{text}: no FMU {fmu!r} in this scenario{hint}")
+        if not dot or not name:
+            self.fail(place, f"{text}: expected fmu.variable")
+        return Port(fmu, self.variable(fmu, name, place, causalities, role))
+
+    def variable(self, fmu: str, name: str, place: str, causalities: tuple[str, ...] | None = None,
+                 role: str = "") -> Variable:
+        variables = self.interfaces[fmu].variables
+        if name not in variables:
+            close = difflib.get_close_matches(name, variables, n=3, cutoff=0.5)
+            hint = f" (closest: {', '.join(close)})" if close else ""
+            self.fail(place, f"{fmu}.{name}: unknown variable of {fmu}{hint}")
+        variable = variables[name]
+        if causalities and variable.causality not in causalities:
+            self.fail(place, f"{fmu}.{name} is {_article(variable.causality)} {variable.causality}, "
+                             f"{role or 'expected ' + ' or '.join(causalities)}")
+        return variable
+
+    # -- connections --
+
+    def wires(self) -> list[Wire]:
+        given = self.scenario.connections
+        if given is None:
+            given = self.template.connections_among(set(self.interfaces))
+            label = f"connections (of system {self.template.name})"
+        else:
+            label = "connections"
+        links = [(str(c), c.source, c.target) for c in given]
+        wires, fed = [], {}
+        for i, (text, source, target) in enumerate(links):
+            place = f"{label}[{i}] {text}"
+            wire = Wire(self.port(source, place, ("output",), "not an output: a connection starts at "
+                                                             "an output"),
+                        self.port(target, place, ("input",), "not an input: a connection ends at an "
+                                                            "input"))
+            self.check_wire(wire, place)
+            if str(wire.target) in fed:
+                self.fail(place, f"{wire.target} is already fed by {fed[str(wire.target)]}")
+            fed[str(wire.target)] = str(wire.source)
+            wires.append(wire)
+        return wires
+
+    def check_wire(self, wire: Wire, place: str) -> None:
+        s, t = wire.source.variable, wire.target.variable
+        if s.type != "Real" or t.type != "Real":
+            self.fail(place, f"only Real variables are connected ({wire.source} is {s.type}, "
+                             f"{wire.target} is {t.type})")
+        if s.shape != t.shape:
+            self.fail(place, f"shapes differ: {wire.source} is {s.shape_text()}, "
+                             f"{wire.target} is {t.shape_text()}")
+
+    # -- tables --
+
+    def tables(self) -> list[TableInput]:
+        inputs = []
+        for name, table in self.scenario.tables.items():
+            frame = self.read_table(name, table)
+            times = frame["time"].to_numpy(dtype=float)
+            for column, target in table.connect.items():
+                place = f"tables.{name}.connect.{column}"
+                port = self.port(target, place, ("input",), "not an input: a table feeds an input")
+                if port.variable.type != "Real":
+                    self.fail(place, f"{port} is {port.variable.type}; tables feed Real inputs")
+                names = [column] if not port.variable.shape else \
+                    [column + n[len(port.variable.name):] for n in port.variable.element_names()]
+                missing = [n for n in names if n not in frame.columns]
+                if missing:
+                    self.fail(place, f"{table.file.name} has no column {missing[0]!r} "
+                                     f"({port} needs {len(names)}: {names[0]} ...)")
+                values = frame[names].to_numpy(dtype=float)
+                if not np.isfinite(values).all():
+                    self.fail(place, f"{table.file.name}: columns {column} hold non-finite values")
+                inputs.append(TableInput(name, port, times, values, table.interpolation))
+        return inputs
+
+    def read_table(self, name: str, table: Table) -> pd.DataFrame:
+        place = f"tables.{name}.file"
+        path = table.file
+        if not path.is_file():
+            self.fail(place, f"file not found: {path}")
+        try:
+            frame = pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
+        except ImportError as error:
+            self.fail(place, f"cannot read Parquet: {error}")
+        except Exception as error:  # pandas raises many kinds for malformed files
+            self.fail(place, f"{path.name} cannot be read ({type(error).__name__}: {error})")
+        if "time" not in frame.columns:
+            self.fail(place, f"{path.name} has no 'time' column")
+        times = frame["time"].to_numpy(dtype=float)
+        if len(times) < 2 or not np.all(np.diff(times) > 0):
+            self.fail(place, f"{path.name}: 'time' must increase strictly (at least two rows)")
+        return frame
+
+    # -- parameters --
+
+    def settings(self, wires: list[Wire], tables: list[TableInput]) -> list[Setting]:
+        fed = {str(w.target): str(w.source) for w in wires} | \
+              {str(t.target): f"table {t.name}" for t in tables}
+        settings = []
+        for fmu, values in self.scenario.parameters.items():
+            if fmu not in self.interfaces:
+                close = difflib.get_close_matches(fmu, self.interfaces, n=3)
+                hint = f" (closest: {', '.join(close)})" if close else ""
+                self.fail(f"parameters.{fmu}", f"no FMU {fmu!r} in this scenario{hint}")
+            for name, value in (values or {}).items():
+                place = f"parameters.{fmu}.{name}"
+                variable = self.variable(fmu, name, place, ("parameter", "input"),
+                                         "which cannot be set: only parameters and inputs take values")
+                if variable.variability == "constant":
+                    self.fail(place, f"{fmu}.{name} is a constant")
+                if f"{fmu}.{name}" in fed:
+                    self.fail(place, f"{fmu}.{name} is an input fed by {fed[f'{fmu}.{name}']}; "
+                                     "it cannot also be given a value")
+                settings.append(Setting(Port(fmu, variable), convert(variable, value, place,
+                                                                     self.where)))
+        return settings
+
+    def check_inputs_fed(self, wires: list[Wire], tables: list[TableInput],
+                         settings: list[Setting]) -> None:
+        fed = {str(w.target) for w in wires} | {str(t.target) for t in tables} | \
+              {str(s.port) for s in settings}
+        for fmu, iface in self.interfaces.items():
+            for variable in iface.by_causality("input"):
+                if f"{fmu}.{variable.name}" not in fed and variable.start is None:
+                    self.fail("connections", f"input {fmu}.{variable.name} is not connected and has "
+                                             "no start value: connect it or give it a value")
+
+    # -- power bonds and initialization --
+
+    def bonds(self, wires: list[Wire]) -> list[Bond]:
+        given = self.scenario.power_bonds
+        default = given is None
+        if default:
+            given = self.template.bonds_among(set(self.interfaces))
+        specs = [(b.force, b.velocity) for b in given]
+        by_source = {}
+        for w in wires:
+            by_source.setdefault(str(w.source), []).append(w)
+        bonds = []
+        for i, (force, velocity) in enumerate(specs):
+            place = f"power_bonds[{i}]"
+            f_port = self.port(force, place, ("output",), "a power bond's force is an output")
+            v_port = self.port(velocity, place, ("output",), "a power bond's velocity is an output")
+            f_wire = next((w for w in by_source.get(force, []) if w.target.fmu == v_port.fmu), None)
+            v_wire = next((w for w in by_source.get(velocity, []) if w.target.fmu == f_port.fmu), None)
+            if f_wire is None or v_wire is None:
+                if default:
+                    continue  # a template's bond whose connections the scenario replaced
+                missing = f"{force} -> {v_port.fmu}" if f_wire is None else f"{velocity} -> {f_port.fmu}"
+                self.fail(place, f"no connection {missing}.* carries this bond")
+            if f_port.variable.size != v_port.variable.size:
+                self.fail(place, f"{force} has {f_port.variable.size} elements, {velocity} "
+                                 f"{v_port.variable.size}: force and velocity must pair up")
+            bonds.append(Bond(f_wire, v_wire))
+        return bonds
+
+    def copies(self) -> list[Copy]:
+        given = self.scenario.initialization
+        if given is None:
+            given = self.template.copies_among(set(self.interfaces))
+        specs = [(c.source, c.target, c.enable) for c in given]
+        copies = []
+        for i, (source, target, enable) in enumerate(specs):
+            place = f"initialization[{i}]"
+            s = self.port(source, place, ("output",), "an initial value is copied from an output")
+            t = self.port(target, place, ("parameter", "input"), "an initial value goes to a "
+                                                                 "parameter or input")
+            if s.variable.shape != t.variable.shape or s.variable.type != t.variable.type:
+                self.fail(place, f"{s} ({s.variable.type} {s.variable.shape_text()}) does not fit "
+                                 f"{t} ({t.variable.type} {t.variable.shape_text()})")
+            e = None
+            if enable is not None:
+                e = self.port(enable, place, ("parameter",), "the enabling switch is a parameter")
+                if e.variable.type != "Boolean":
+                    self.fail(place, f"{e} is {e.variable.type}, not a Boolean switch")
+            copies.append(Copy(s, t, e))
+        return copies
+
+    # -- order and recording --
+
+    def order(self, edges: set[tuple[str, str]], feedthrough: set[str]) -> list[str]:
+        given = self.scenario.algorithm.order
+        if given is None:
+            rank = {name: i for i, name in enumerate(self.template.order)}
+            names = sorted(self.interfaces, key=lambda n: (rank.get(n, len(rank)),
+                                                          list(self.interfaces).index(n)))
+            return graph.derive_order(names, edges, feedthrough)
+        unknown = [n for n in given if n not in self.interfaces]
+        if unknown:
+            self.fail("algorithm.order", f"no FMU {unknown[0]!r} in this scenario")
+        if sorted(given) != sorted(self.interfaces):
+            missing = sorted(set(self.interfaces) - set(given)) or \
+                sorted(n for n in set(given) if given.count(n) > 1)
+            self.fail("algorithm.order", f"must name every FMU exactly once ({missing[0]})")
+        return list(given)
+
+    def record(self) -> list[Port]:
+        entries = self.scenario.record.variables
+        if entries is None:
+            entries = list(self.interfaces)
+        ports = []
+        for i, entry in enumerate(entries):
+            place = f"record.variables[{i}]"
+            if entry in self.interfaces:
+                ports += [Port(entry, v) for v in self.interfaces[entry].by_causality("output")
+                          if v.type != "String"]
+                continue
+            port = self.port(entry, place)
+            if port.variable.type == "String":
+                self.fail(place, f"{entry} is a String; only numbers are recorded")
+            ports.append(port)
+        unique = {str(p): p for p in ports}
+        return list(unique.values())
+
+
+def _article(word: str) -> str:
+    return "an" if word[0] in "aeiou" else "a"
+
+
+# ---- values ----------------------------------------------------------------------------------
+
+def convert(variable: Variable, value: Any, place: str, where: Path | str) -> list:
+    """The flattened FMI values of a YAML value for a variable, or a one-line ScenarioError."""
+    name = variable.name
+
+    def fail(message: str) -> NoReturn:
+        raise ScenarioError(f"{where}: {place}: {message}")
+
+    shape = variable.shape
+    if not shape:
+        if isinstance(value, (list, dict)):
+            fail(f"{name} is a single {variable.type}, got a list")
+        return [_scalar(variable, value, fail)]
+    if not isinstance(value, list):
+        kind = "vector" if len(shape) == 1 else "matrix"
+        fail(f"{name} is a {kind} of {variable.shape_text()}; a single value "
+             f"({value!r}) is not enough: give {_expected(shape)}")
+    if len(shape) == 1:
+        if len(value) != shape[0] or any(isinstance(v, list) for v in value):
+            fail(f"{name} needs {_expected(shape)}, got {_described(value)}")
+        return [_scalar(variable, v, fail) for v in value]
+    rows, cols = shape
+    if len(value) != rows or not all(isinstance(r, list) and len(r) == cols for r in value):
+        fail(f"{name} needs {_expected(shape)}, got {_described(value)}")
+    return [_scalar(variable, v, fail) for row in value for v in row]
+
+
+def _expected(shape: tuple[int, ...]) -> str:
+    if len(shape) == 1:
+        return f"a list of {shape[0]} values"
+    return f"a list of {shape[0]} rows of {shape[1]} values"
+
+
+def _described(value: list) -> str:
+    if value and all(isinstance(r, list) for r in value):
+        lengths = sorted({len(r) for r in value})
+        return f"{len(value)} rows of {'/'.join(map(str, lengths))}"
+    return f"{len(value)} values"
+
+
+def _scalar(variable: Variable, value: Any, fail) -> Any:
+    kind = variable.type
+    if kind == "Real":
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            fail(f"{variable.name} takes numbers ({variable.unit or 'no unit'}), got {value!r}")
+        if not math.isfinite(value):
+            fail(f"{variable.name}: {value!r} is not a finite number")
+        return float(value)
+    if kind == "Integer":
+        if isinstance(value, bool) or not isinstance(value, int):
+            fail(f"{variable.name} takes integers, got {value!r}")
+        return value
+    if kind == "Boolean":
+        if not isinstance(value, bool):
+            fail(f"{variable.name} takes true or false, got {value!r}")
+        return value
+    if kind == "Enumeration":
+        if value not in variable.items:
+            fail(f"{variable.name} is one of {', '.join(variable.items)}; got {value!r}")
+        return variable.items.index(value) + 1
+    if not isinstance(value, str):
+        fail(f"{variable.name} takes a string, got {value!r}")
+    return value

@@ -1,0 +1,111 @@
+"""The Python executor: runs a run's steps in Python, the readable reference of the C executor.
+
+It takes a step either from a :class:`~master.cosim.schedule.Schedule` (the fixed-step algorithms,
+whose operations it makes one by one) or from :class:`~master.cosim.algorithms.Iterative`, and
+adapts the step where the scenario asks for it. Per step it advances the time grid, accounts the
+statistics, checks the exchanged values and records rows at the recording interval. The C executor
+(:mod:`master.cosim.native`) does the same for a fixed-step schedule without Python in every step.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Callable
+
+import numpy as np
+
+from master.cosim import algorithms
+from master.cosim.binding import System
+from master.cosim.network import Network
+from master.cosim.recording import Recorder
+from master.cosim.scenario import Scenario
+from master.cosim.schedule import Op, Schedule
+from master.cosim.statistics import Statistics
+from master.errors import RunFailure
+
+Progress = Callable[[float], None]
+
+
+def steps_total(s: Scenario) -> int:
+    """The number of fixed steps from start to stop (the last one may be shorter)."""
+    return int(math.ceil((s.stop - s.start) / s.step - 1e-9))
+
+
+def execute(schedule: Schedule, network: Network, t: float, h: float) -> None:
+    """Make one step's operations, from t over h."""
+    for op in schedule.operations:
+        code = op.code
+        if code == Op.GET:
+            op.port.get()
+        elif code == Op.SET:
+            op.port.set()
+        elif code == Op.STEP:
+            network.step(op.fmu, t, h, final=True)
+        elif code == Op.TABLES:
+            network.apply_tables(t + h if op.at_end else t)
+        elif code == Op.BONDS:
+            network.measure_bonds()
+        else:
+            raise RunFailure("the joint step of the monolithic algorithm runs in the C executor "
+                             "only (algorithm.native: true)")
+
+
+class _Stepper:
+    """One step of the scenario's algorithm: a schedule, or the iteration."""
+
+    def __init__(self, system: System, network: Network, schedule: Schedule | None):
+        a = system.scenario.algorithm
+        self.schedule = schedule
+        self.iterative = None if schedule is not None else algorithms.Iterative(
+            a.tolerance, a.abs_tolerance, a.max_iterations, a.relaxation)
+
+    def step(self, network: Network, t: float, h: float) -> int:
+        if self.iterative is not None:
+            return self.iterative.step(network, t, h)
+        execute(self.schedule, network, t, h)
+        return 1
+
+    @property
+    def unconverged_steps(self) -> int:
+        return self.iterative.unconverged_steps if self.iterative else 0
+
+
+def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
+        schedule: Schedule | None, progress: Progress | None) -> None:
+    """Step from start to stop; ``schedule`` is None for the iterative algorithm."""
+    s = system.scenario
+    stepper = _Stepper(system, network, schedule)
+    controller = algorithms.StepController(s.algorithm.adaptive) if s.algorithm.adaptive else None
+    interval = s.record.interval or 0.0
+    # Fixed steps land on t_k = start + k h exactly (no accumulated rounding), as libcosim's do.
+    total = steps_total(s)
+    tiny = 1e-9 * s.step
+    t, h, k = s.start, s.step, 0
+    recorder.record(t, 0.0, 0, 0.0)
+    next_record = s.start + interval
+    last_report = time.perf_counter()
+    while (k < total) if controller is None else (t < s.stop - tiny):
+        h_k = min(h, s.stop - t)
+        iterations = stepper.step(network, t, h_k)
+        k += 1
+        t = s.start + k * s.step if controller is None else t + h_k
+        if t > s.stop - tiny:
+            t = s.stop
+        stats.account(h_k, iterations, network.bond_residual, rolls_back=schedule is None)
+        bad = network.non_finite_input()
+        if bad:
+            raise RunFailure(f"{bad} in the step to t = {t:.9g} s: the simulation diverged")
+        if t >= next_record - tiny or t == s.stop:
+            recorder.record(t, h_k, iterations, stats.energy_residual)
+            if interval:
+                next_record = s.start + interval * (math.floor((t - s.start) / interval + 1e-9) + 1)
+        if controller is not None:
+            h = controller.next_step(h_k, np.array(network.bond_residual),
+                                     np.array(network.bond_exchanged))
+        if progress is not None and time.perf_counter() - last_report > 0.2:
+            progress(t)
+            last_report = time.perf_counter()
+    stats.unconverged_steps = stepper.unconverged_steps
+    if progress is not None:
+        progress(t)

@@ -1,0 +1,131 @@
+/* The C executor's structures (native.c), shared with its ctypes mirror in native.py, which checks
+ * its layout against native_layout() when it loads the library.
+ *
+ * native.py hands over one communication step as a schedule of operations (master/cosim/
+ * schedule.py: the same operations, in the same order, that the Python executor makes) and the
+ * buffers they read and write. */
+#ifndef EXOCOSIM_NATIVE_H
+#define EXOCOSIM_NATIVE_H
+
+#include <stddef.h>
+
+#include "fmi2Functions.h"
+
+/* Real values of one FMU bound to a buffer: fmi2GetReal/fmi2SetReal with their value references.
+ * A recorded Integer, Enumeration or Boolean variable is a port too, marked `integer`: its get is
+ * fmi2GetInteger or fmi2GetBoolean (FMI 2.0 passes both as int) into an int buffer. */
+typedef struct {
+    fmi2Component component;
+    fmi2GetRealTYPE *get;
+    fmi2SetRealTYPE *set;
+    const fmi2ValueReference *vrs;
+    size_t n;
+    double *buffer;
+    int integer;
+} Port;
+
+typedef struct {
+    fmi2Component component;
+    fmi2DoStepTYPE *do_step;
+} Fmu;
+
+/* The joint step's two calls into an FMU (the shared FMI layer's exocosimJoint* entry points). */
+typedef fmi2Status JointSystemTYPE(fmi2Component, fmi2Real t, fmi2Real h, fmi2Real A[],
+                                   fmi2Real b[], fmi2Real J[], fmi2Real twist[]);
+typedef fmi2Status JointFinishTYPE(fmi2Component, fmi2Real t, fmi2Real h, fmi2Real y[],
+                                   const fmi2Real force[]);
+
+typedef struct {
+    fmi2Component component;
+    JointSystemTYPE *system;
+    JointFinishTYPE *finish;
+    int n;   /* coordinates */
+    int fmu; /* index into fmus (timing, errors) */
+} Side;
+
+/* Two sides joined at their ports by a spring-damper whose law, linearized per world axis, is K and
+ * D (read by the schedule from the coupling before the joint step). The force acts on side 0 with
+ * the sign of -K (x_0 - x_1), on side 1 with the opposite. */
+typedef struct {
+    Side side[2];
+    const double *K, *D;
+    double *work; /* joint_work_size(n_0, n_1) doubles */
+} Joint;
+
+/* The operations of master/cosim/schedule.py (class Op). */
+enum { OP_GET = 0, OP_SET = 1, OP_STEP = 2, OP_JOINT = 3, OP_TABLES = 4, OP_BONDS = 5 };
+
+typedef struct {
+    int code;  /* OP_GET, OP_SET: index into ports; OP_STEP: into fmus; OP_JOINT: into joints;
+                  OP_TABLES: 0 at t, 1 at t + h; OP_BONDS: unused */
+    int index;
+} Operation;
+
+/* A table input: rows of (time, values), linear or held between rows, end rows held outside. */
+typedef struct {
+    const double *times;
+    const double *values; /* rows x width, row-major */
+    int rows, width, hold;
+    double *target;       /* where the values go in the input buffer */
+} Table;
+
+/* A power bond: the coupling's force and the side's velocity, read through their ports, and the
+ * held values the other side stepped with. */
+typedef struct {
+    int force_port, velocity_port; /* indices into ports */
+    const double *force_out, *velocity_out, *force_held, *velocity_held;
+    int n;
+} Bond;
+
+typedef struct {
+    const Fmu *fmus;
+    const Port *ports;
+    const Operation *schedule;
+    int schedule_length;
+    const Joint *joints;
+    const Table *tables;
+    int table_count;
+    const Bond *bonds;
+    int bond_count;
+    double *bond_residual;    /* W per bond, the last step's */
+    const double *inputs;     /* every fed input (checked for finite values after each step) */
+    int input_count;
+    const int *record_ports;  /* ports read into each recorded row, in order */
+    int record_count;
+    double *rows;             /* the recorder's rows: time, step, iterations, energy residual,
+                                 power residual per bond, then the record ports' values */
+    int row_width;
+    long row_capacity;
+    double *fmu_seconds;      /* wall seconds in doStep, per FMU (added to) */
+    double start, stop, step, interval;
+    long steps_total;
+} Loop;
+
+/* Where the run stands; kept by Python between calls. */
+typedef struct {
+    long k;                       /* steps done */
+    double t;
+    double next_record;
+    long rows;                    /* rows recorded */
+    double simulated_time, energy_residual, energy_residual_abs, power_residual_max;
+    double step_min, step_max;
+    int failed_code, failed_index; /* the FMI call that failed: OP_ code and its port or FMU */
+    int fmi_status;
+} State;
+
+/* What native_run returns. */
+enum { RUN_PAUSED = 0, RUN_DONE = 1, RUN_FMI_FAILED = 2, RUN_INPUT_NOT_FINITE = 3,
+       RUN_RECORD_NOT_FINITE = 4, RUN_RECORD_FULL = 5, RUN_JOINT_SINGULAR = 6 };
+
+/* Steps until `until` steps are done (or the run ends or needs Python); returns a RUN_ code. */
+int native_run(const Loop *loop, State *s, long until);
+
+/* The size of a joint's scratch memory for sides of n0 and n1 coordinates, in doubles. */
+long joint_work_size(int n0, int n1);
+
+/* The layout of the structures above, for native.py to check its mirror against: for each
+ * structure in the order of this file, its size and then the offset of each field in order.
+ * Writes at most `capacity` values; returns how many there are. */
+size_t native_layout(size_t *out, size_t capacity);
+
+#endif

@@ -1,0 +1,180 @@
+"""The instances of a system and their connections, in a form cheap to exchange every step.
+
+All inputs fed by connections or tables live in one float64 array (:attr:`Network.inputs`), grouped
+per FMU: every connection reads its source straight into its slice of that array (one FMI call per
+connection, :attr:`Feed.fetch`) and each FMU gets all its fed inputs in one call (its deliver port).
+Algorithms describe a step in these calls (:mod:`master.cosim.schedule`); executors make them.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from master.cosim import tables
+from master.cosim.binding import Bond, System, TableInput, Wire
+from master.fmu.instance import Instance, RealPort
+
+
+@dataclass
+class Feed:
+    """A connection bound to its slice of :attr:`Network.inputs`."""
+
+    wire: Wire
+    fetch: RealPort         # reads the source output into the slice
+    where: slice
+
+
+@dataclass
+class TableFeed:
+    """A table input bound to its slice of :attr:`Network.inputs`."""
+
+    table: TableInput
+    target: np.ndarray      # the slice it writes
+
+    def apply(self, t: float) -> None:
+        self.target[:] = tables.interpolate(self.table.times, self.table.values, t,
+                                            self.table.interpolation == "hold")
+
+
+class BondMeter:
+    """Reads the two sides of one power bond: P_coupling = F_out · v_held, P_side = F_held · v_out."""
+
+    def __init__(self, bond: Bond, network: "Network"):
+        self.bond = bond
+        self.force_out = np.zeros(bond.force.source.variable.size)
+        self.velocity_out = np.zeros(bond.velocity.source.variable.size)
+        self.force_port = network.instances[bond.force.source.fmu].real_port(
+            bond.force.source.variable.vrs, self.force_out)
+        self.velocity_port = network.instances[bond.velocity.source.fmu].real_port(
+            bond.velocity.source.variable.vrs, self.velocity_out)
+        self.force_held = network.inputs[network.slice_of(bond.force)]
+        self.velocity_held = network.inputs[network.slice_of(bond.velocity)]
+
+    def measure(self) -> tuple[float, float]:
+        """(power the coupling computed, its difference from the power the side took in) [W]."""
+        self.force_port.get()
+        self.velocity_port.get()
+        coupling = float(self.force_out @ self.velocity_held)
+        side = float(self.force_held @ self.velocity_out)
+        return coupling, coupling - side
+
+
+class Network:
+    """The instances of a system with every fed input in one array (:attr:`inputs`)."""
+
+    def __init__(self, system: System, instances: dict[str, Instance]):
+        self.system = system
+        self.instances = instances
+        self.names = list(instances)
+        layout = self._layout(system)
+        self.inputs = np.zeros(sum(e.target.variable.size for es in layout.values() for e in es))
+        self.feeds: dict[str, list[Feed]] = {n: [] for n in self.names}
+        self.deliver: dict[str, RealPort] = {}
+        self.tables: list[TableFeed] = []
+        offset = 0
+        for fmu, entries in layout.items():
+            begin = offset
+            for entry in entries:
+                where = slice(offset, offset + entry.target.variable.size)
+                if isinstance(entry, Wire):
+                    source = instances[entry.source.fmu]
+                    self.feeds[fmu].append(Feed(entry, source.real_port(
+                        entry.source.variable.vrs, self.inputs[where]), where))
+                else:
+                    self.tables.append(TableFeed(entry, self.inputs[where]))
+                offset = where.stop
+            vrs = [vr for e in entries for vr in e.target.variable.vrs]
+            self.deliver[fmu] = instances[fmu].real_port(vrs, self.inputs[begin:offset])
+        self.bonds = [BondMeter(b, self) for b in system.bonds]
+        self.bond_residual = [0.0] * len(self.bonds)   # W, coupling side minus receiving side
+        self.bond_exchanged = [0.0] * len(self.bonds)  # W, as the coupling computed it
+        self.step_time = {n: 0.0 for n in self.names}
+
+    @staticmethod
+    def _layout(system: System) -> dict[str, list]:
+        """Fed inputs per target FMU (connections, then tables), FMUs in scenario order."""
+        layout: dict[str, list] = {n: [] for n in system.interfaces}
+        for wire in system.wires:
+            layout[wire.target.fmu].append(wire)
+        for table in system.tables:
+            layout[table.target.fmu].append(table)
+        return {fmu: entries for fmu, entries in layout.items() if entries}
+
+    # -- the calls of an exchange --
+
+    def feed_plan(self, fmu: str) -> list[str]:
+        """FMUs to feed, in order, so that ``fmu``'s inputs reflect its sources' newest outputs:
+        its feedthrough sources (and theirs) first, in exchange order, then ``fmu``."""
+        needed: set[str] = set()
+
+        def need(target: str) -> None:
+            for feed in self.feeds[target]:
+                source = feed.wire.source.fmu
+                if source in self.system.feedthrough and source not in needed:
+                    needed.add(source)
+                    need(source)
+
+        need(fmu)
+        return [n for n in self.system.exchange_order if n in needed] + [fmu]
+
+    def fetch_ports(self, fmu: str) -> list[RealPort]:
+        """The reads of the connections into ``fmu``."""
+        return [feed.fetch for feed in self.feeds[fmu]]
+
+    # -- exchanging outside a schedule (initialization, iteration) --
+
+    def exchange(self) -> None:
+        """A consistent exchange: feedthrough FMUs get their inputs before their outputs are read."""
+        for fmu in self.system.exchange_order:
+            for port in self.fetch_ports(fmu):
+                port.get()
+            if fmu in self.deliver:
+                self.deliver[fmu].set()
+
+    def deliver_all(self) -> None:
+        for port in self.deliver.values():
+            port.set()
+
+    def apply_tables(self, t: float) -> None:
+        for feed in self.tables:
+            feed.apply(t)
+
+    # -- stepping --
+
+    def step(self, fmu: str, t: float, h: float, final: bool) -> None:
+        begin = time.perf_counter()
+        self.instances[fmu].do_step(t, h, final)
+        self.step_time[fmu] += time.perf_counter() - begin
+
+    def save_states(self) -> None:
+        for instance in self.instances.values():
+            instance.save_state()
+
+    def restore_states(self) -> None:
+        for instance in self.instances.values():
+            instance.restore_state()
+
+    def measure_bonds(self) -> None:
+        """Power residual of every bond, from the values the FMUs hold after a step."""
+        for i, bond in enumerate(self.bonds):
+            self.bond_exchanged[i], self.bond_residual[i] = bond.measure()
+
+    def slice_of(self, wire: Wire) -> slice:
+        """Where a connection's value sits in :attr:`inputs`."""
+        return next(f.where for f in self.feeds[wire.target.fmu] if f.wire is wire)
+
+    def non_finite_input(self) -> str | None:
+        """The first connection or table whose value is not finite, described, or None."""
+        if np.isfinite(self.inputs).all():
+            return None
+        for feeds in self.feeds.values():
+            for f in feeds:
+                bad = np.flatnonzero(~np.isfinite(self.inputs[f.where]))
+                if bad.size:
+                    element = f.wire.source.variable.element_names()[bad[0]]
+                    return f"{f.wire.source.fmu}.{element} = {self.inputs[f.where][bad[0]]} " \
+                           f"(fed to {f.wire.target})"
+        return "a table input"
