@@ -45,6 +45,8 @@ def command(args: argparse.Namespace) -> int:
     path = results.write(result, output)
     summary = _summary(result.statistics, bool(system.bonds))
     if result.completed:
+        if result.message:  # an FMU ended the run early
+            print(f"exocosim run: note: {result.message}", file=sys.stderr)
         print(f"{summary}; results: {path}")
         if not args.no_figures and report.covers(system):
             _figures(path)

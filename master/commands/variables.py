@@ -1,4 +1,5 @@
-"""``exocosim variables``: the variables of an FMU, with units and start values."""
+"""``exocosim variables``: the variables of an FMU, with units, start values and, for outputs, the
+inputs they depend on directly (``all inputs`` where the FMU declares nothing, as FMI 2.0 reads it)."""
 
 from __future__ import annotations
 
@@ -16,15 +17,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def command(args: argparse.Namespace) -> int:
     iface = interface.read(binding.fmu_file(args.fmu))
     print(f"{iface.model_name} ({iface.path}): {iface.model_description.description or ''}".rstrip())
-    rows = [("name", "type", "causality", "variability", "unit", "start", "description")]
+    rows = [("name", "type", "causality", "variability", "unit", "start", "depends on",
+             "description")]
     for v in iface.variables.values():
         kind = v.type if not v.shape else f"{v.type}[{v.shape_text()}]"
         rows.append((v.name, kind, v.causality, v.variability, v.unit or "-",
-                     _start_text(v), v.description))
-    widths = [max(len(r[i]) for r in rows) for i in range(6)]
+                     _start_text(v), _dependencies_text(v), v.description))
+    widths = [max(len(r[i]) for r in rows) for i in range(7)]
     for row in rows:
-        print("  ".join(cell.ljust(w) for cell, w in zip(row, widths)) + "  " + row[6])
+        print("  ".join(cell.ljust(w) for cell, w in zip(row, widths)) + "  " + row[7])
     return EXIT_OK
+
+
+def _dependencies_text(v: interface.Variable) -> str:
+    if v.causality != "output":
+        return ""
+    if v.dependencies is None:
+        return "all inputs (not declared)"
+    return ", ".join(v.dependencies) or "none"
 
 
 def _start_text(v: interface.Variable) -> str:

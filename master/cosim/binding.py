@@ -124,7 +124,8 @@ def bind(scenario: Scenario, templates: Mapping[str, Template] | None = None) ->
     """
     where = scenario.source or Path("scenario")
     template = _template(scenario, templates or {}, where)
-    interfaces = {n: _interface(n, s, where) for n, s in scenario.fmus.items()}
+    beside = scenario.source.resolve().parent if scenario.source else None
+    interfaces = {n: _interface(n, s, where, beside) for n, s in scenario.fmus.items()}
     return _Binder(scenario, where, interfaces, template).system()
 
 
@@ -138,8 +139,14 @@ def _template(scenario: Scenario, templates: Mapping[str, Template], where: Path
     return templates[scenario.system]
 
 
-def fmu_file(spec: str) -> Path:
-    """The FMU file of an ``fmus:`` entry: a .fmu path, a source folder, or a name in fmu_sources/.
+def fmu_file(spec: str, beside: Path | None = None) -> Path:
+    """The FMU file of an ``fmus:`` entry: a .fmu path, a source folder, or a bare name.
+
+    ======  =======================================================================================
+    spec    a path to an .fmu file or an FMU source folder (with model.yaml), or a bare name
+    beside  the folder a bare name ``NAME`` is first looked for in (as ``NAME.fmu``), usually the
+            scenario's; then it names an FMU in fmu_sources/
+    ======  =======================================================================================
 
     Source folders are built on demand; a ScenarioError says what is wrong with ``spec``.
     """
@@ -155,20 +162,24 @@ def fmu_file(spec: str) -> Path:
                                     "(with model.yaml)")
             out_dir = build.REPO / "build" / "fmus"
             return build.ensure_built([source.name], root=source.parent, out_dir=out_dir)[source.name]
+        local = (beside or Path.cwd()) / f"{spec}.fmu"
+        if local.is_file():
+            return local
         available = build.source_dirs()
         if spec not in available:
             close = difflib.get_close_matches(spec, available, n=3)
             hint = f"closest: {', '.join(close)}" if close else f"available: {', '.join(available)}"
-            raise ScenarioError(f"no FMU named {spec!r} in fmu_sources/ ({hint})")
+            raise ScenarioError(f"no FMU named {spec!r}: no {local} and none in fmu_sources/ "
+                                f"({hint})")
         return build.ensure_built([spec])[spec]
     except (build.BuildError, declaration.DeclarationError) as error:
         first = str(error).splitlines()[0]
         raise ScenarioError(f"building {spec} failed: {first}") from None
 
 
-def _interface(name: str, spec: str, where: Path) -> Interface:
+def _interface(name: str, spec: str, where: Path, beside: Path | None) -> Interface:
     try:
-        return interface.read(fmu_file(spec))
+        return interface.read(fmu_file(spec, beside))
     except (ScenarioError, interface.InterfaceError) as error:
         raise ScenarioError(f"{where}: fmus.{name}: {error}") from None
 
@@ -225,18 +236,37 @@ class _Binder:
             self.fail("record", f"{bad[0]} is a String: a monolithic run records numbers only")
         return Joint(tuple(sides), law[0], law[1])
 
+    def check_capabilities(self) -> None:
+        """What the algorithm asks of every FMU: state rollback for iterative, steps of varying
+        size for adaptive and for a last step shortened to land on stop."""
+        s, a = self.scenario, self.scenario.algorithm
+        steps = (s.stop - s.start) / s.step
+        needs = []
+        if a.name == "iterative":
+            needs.append(("canGetAndSetFMUstate", "the iterative algorithm rolls every FMU back"))
+        if a.adaptive is not None:
+            needs.append(("canHandleVariableCommunicationStepSize", "algorithm.adaptive varies the "
+                          "step"))
+        elif abs(steps - round(steps)) > 1e-9 * max(steps, 1.0):
+            needs.append(("canHandleVariableCommunicationStepSize", f"stop - start ({s.stop - s.start:g}"
+                          f" s) is no whole number of steps ({s.step:g} s), so the last step is "
+                          "shorter; choose stop on the step grid"))
+        for fmu, iface in self.interfaces.items():
+            for flag, why in needs:
+                if not getattr(iface.model_description.coSimulation, flag):
+                    self.fail(f"fmus.{fmu}", f"the FMU does not declare {flag}, but {why}")
+
     def system(self) -> System:
+        self.check_capabilities()
         wires = self.wires()
         tables = self.tables()
         settings = self.settings(wires, tables)
         self.check_inputs_fed(wires, tables, settings)
         edges = {(w.source.fmu, w.target.fmu) for w in wires}
+        feeding = self.feeding_through(wires)
         # An FMU counts as feedthrough where one of its connected outputs depends on its inputs.
-        feedthrough = {w.source.fmu for w in wires if w.source.variable.feedthrough}
-        try:
-            exchange = graph.exchange_order(list(self.interfaces), edges, feedthrough)
-        except ValueError as error:
-            self.fail("connections", str(error))
+        feedthrough = {w.source.fmu for w in feeding}
+        exchange = self.exchange_order(edges, feedthrough, feeding)
         record = self.record()
         system = System(scenario=self.scenario, interfaces=self.interfaces, settings=settings,
                         wires=wires, tables=tables, bonds=self.bonds(wires), copies=self.copies(),
@@ -303,6 +333,53 @@ class _Binder:
         if s.shape != t.shape:
             self.fail(place, f"shapes differ: {wire.source} is {s.shape_text()}, "
                              f"{wire.target} is {t.shape_text()}")
+
+    # -- direct feedthrough --
+
+    def feeding_through(self, wires: list[Wire]) -> list[Wire]:
+        """The connections whose source output depends directly on a connected input of its FMU:
+        as the scenario's ``feedthrough:`` states, else as the FMU declares (no declaration: on
+        every input, as FMI 2.0 reads it)."""
+        stated = self.scenario.feedthrough
+        for name in stated:
+            fmu, dot, _ = name.partition(".")
+            place = f"feedthrough.{name}"
+            if dot:
+                self.port(name, place, ("output",), "feedthrough is stated for outputs")
+            elif fmu not in self.interfaces:
+                self.fail(place, f"no FMU {fmu!r} in this scenario")
+        wired = {(w.target.fmu, w.target.variable.name) for w in wires}
+        feeding = []
+        for wire in wires:
+            source = wire.source
+            given = stated.get(str(source), stated.get(source.fmu))
+            depends = source.variable.dependencies
+            if given is None:
+                given = depends is None or any((source.fmu, d) in wired for d in depends)
+            if given:
+                feeding.append(wire)
+        return feeding
+
+    def exchange_order(self, edges: set[tuple[str, str]], feedthrough: set[str],
+                       feeding: list[Wire]) -> list[str]:
+        """The exchange order; an algebraic loop is a mistake except under jacobi, which exchanges
+        only after every FMU stepped and needs no order."""
+        names = list(self.interfaces)
+        try:
+            return graph.exchange_order(names, edges, feedthrough)
+        except graph.AlgebraicLoop as loop:
+            if self.scenario.algorithm.name == "jacobi":
+                return names
+            flow = loop.fmus[::-1]  # the order data flows in
+            links = [w for a, b in zip(flow, flow[1:]) for w in feeding
+                     if (w.source.fmu, w.target.fmu) == (a, b)]
+            undeclared = [str(w.source) for w in links if w.source.variable.dependencies is None]
+            why = f" ({', '.join(undeclared)} declare no dependencies, so they count as depending " \
+                  "on every input)" if undeclared else ""
+            self.fail("connections", f"algebraic loop through direct feedthrough: "
+                      f"{', '.join(f'{w.source} -> {w.target}' for w in links)}{why}; state the "
+                      f"outputs that do not feed through (feedthrough: {{{links[0].source}: false}}) "
+                      "or use algorithm jacobi")
 
     # -- tables --
 

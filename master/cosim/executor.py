@@ -23,6 +23,7 @@ from master.cosim.scenario import Scenario
 from master.cosim.schedule import Op, Schedule
 from master.cosim.statistics import Statistics
 from master.errors import RunFailure
+from master.fmu.instance import FmuTerminated
 
 Progress = Callable[[float], None]
 
@@ -32,16 +33,22 @@ def steps_total(s: Scenario) -> int:
     return int(math.ceil((s.stop - s.start) / s.step - 1e-9))
 
 
-def execute(schedule: Schedule, network: Network, t: float, h: float) -> None:
-    """Make one step's operations, from t over h."""
-    for op in schedule.operations:
+def execute(schedule: Schedule, network: Network, t: float, h: float,
+            first: int = 0) -> FmuTerminated | None:
+    """Make one step's operations from t over h (from the operation ``first`` on). An FMU that ends
+    the simulation does not stop the step: the others finish it; returns its FmuTerminated."""
+    ended = None
+    for op in schedule.operations[first:]:
         code = op.code
         if code == Op.GET:
             op.port.get()
         elif code == Op.SET:
             op.port.set()
         elif code == Op.STEP:
-            network.step(op.fmu, t, h, final=True)
+            try:
+                network.step(op.fmu, t, h, final=True)
+            except FmuTerminated as end:
+                ended = ended or end
         elif code == Op.TABLES:
             network.apply_tables(t + h if op.at_end else t)
         elif code == Op.BONDS:
@@ -49,6 +56,16 @@ def execute(schedule: Schedule, network: Network, t: float, h: float) -> None:
         else:
             raise RunFailure("the joint step of the monolithic algorithm runs in the C executor "
                              "only (algorithm.native: true)")
+    return ended
+
+
+def end_early(recorder: Recorder, stats: Statistics, ended: FmuTerminated, t: float,
+              h: float) -> str:
+    """Record the last step of a run an FMU ended at its fmi2LastSuccessfulTime; returns the note."""
+    h_last = max(ended.time - t, 0.0)
+    stats.account(h_last, 1, recorder.network.bond_residual, rolls_back=False)
+    recorder.record(ended.time, h_last, 1, stats.energy_residual)
+    return str(ended)
 
 
 class _Stepper:
@@ -57,13 +74,14 @@ class _Stepper:
     def __init__(self, system: System, network: Network, schedule: Schedule | None):
         a = system.scenario.algorithm
         self.schedule = schedule
+        self.ended: FmuTerminated | None = None
         self.iterative = None if schedule is not None else algorithms.Iterative(
             a.tolerance, a.abs_tolerance, a.max_iterations, a.relaxation)
 
     def step(self, network: Network, t: float, h: float) -> int:
         if self.iterative is not None:
             return self.iterative.step(network, t, h)
-        execute(self.schedule, network, t, h)
+        self.ended = execute(self.schedule, network, t, h)
         return 1
 
     @property
@@ -72,8 +90,9 @@ class _Stepper:
 
 
 def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
-        schedule: Schedule | None, progress: Progress | None) -> None:
-    """Step from start to stop; ``schedule`` is None for the iterative algorithm."""
+        schedule: Schedule | None, progress: Progress | None) -> str:
+    """Step from start to stop; ``schedule`` is None for the iterative algorithm. Returns a note
+    where an FMU ended the run early, else ""."""
     s = system.scenario
     stepper = _Stepper(system, network, schedule)
     controller = algorithms.StepController(s.algorithm.adaptive) if s.algorithm.adaptive else None
@@ -88,6 +107,9 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
     while (k < total) if controller is None else (t < s.stop - tiny):
         h_k = min(h, s.stop - t)
         iterations = stepper.step(network, t, h_k)
+        if stepper.ended is not None:
+            stats.unconverged_steps = stepper.unconverged_steps
+            return end_early(recorder, stats, stepper.ended, t, h_k)
         k += 1
         t = s.start + k * s.step if controller is None else t + h_k
         if t > s.stop - tiny:
@@ -109,3 +131,4 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
     stats.unconverged_steps = stepper.unconverged_steps
     if progress is not None:
         progress(t)
+    return ""

@@ -32,11 +32,19 @@ def derive_order(names: list[str], edges: set[tuple[str, str]], feedthrough: set
     return order + pending
 
 
+class AlgebraicLoop(ValueError):
+    """Feedthrough FMUs feeding each other in a circle; ``fmus`` the circle, first FMU repeated."""
+
+    def __init__(self, fmus: tuple[str, ...]):
+        super().__init__(f"algebraic loop through direct feedthrough: {' -> '.join(fmus)}")
+        self.fmus = fmus
+
+
 def exchange_order(names: list[str], edges: set[tuple[str, str]], feedthrough: set[str]) -> list[str]:
     """FMUs in an order where each feedthrough FMU follows the feedthrough FMUs feeding it.
 
     Exchanging in this order gives every feedthrough FMU its inputs before its outputs are read.
-    Raises ValueError for an algebraic loop (feedthrough FMUs feeding each other in a circle).
+    Raises :class:`AlgebraicLoop` where feedthrough FMUs feed each other in a circle.
     """
     order: list[str] = []
 
@@ -44,8 +52,7 @@ def exchange_order(names: list[str], edges: set[tuple[str, str]], feedthrough: s
         if fmu in order:
             return
         if fmu in path:
-            loop = " -> ".join((*path[path.index(fmu):], fmu))
-            raise ValueError(f"algebraic loop through direct feedthrough: {loop}")
+            raise AlgebraicLoop((*path[path.index(fmu):], fmu))
         for source in names:
             if source in feedthrough and (source, fmu) in edges:
                 visit(source, (*path, fmu))

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from master.cosim.binding import System
-from master.cosim.executor import Progress, steps_total
+from master.cosim.executor import Progress, end_early, execute, steps_total
 from master.cosim.network import Network
 from master.cosim.recording import Recorder
 from master.cosim.scenario import ScenarioError
@@ -36,7 +36,7 @@ from master.cosim.schedule import Op, Schedule
 from master.cosim.statistics import Statistics
 from master.errors import RunFailure
 from master.fmu import build
-from master.fmu.instance import FmuError, IntegerPort, RealPort
+from master.fmu.instance import FmuError, FmuTerminated, IntegerPort, RealPort
 
 log = logging.getLogger("exocosim.native")
 
@@ -283,6 +283,18 @@ class _Plan:
         self.loop.rows = self.recorder.data.ctypes.data
         self.loop.row_capacity = len(self.recorder.data)
 
+    def ended(self, state: _State) -> FmuTerminated:
+        """The FMU that ended the simulation in the failed step; raises the error of any other
+        failure."""
+        if state.failed_code == Op.STEP:
+            instance = self.network.instances[self.network.names[state.failed_index]]
+            try:
+                instance.raise_step_failure(state.t, min(self.loop.step, self.loop.stop - state.t),
+                                            state.fmi_status)
+            except FmuTerminated as end:
+                return end
+        raise self.fmi_error(state)
+
     def fmi_error(self, state: _State) -> FmuError:
         """The error of the FMI call that failed, as the Python executor would raise it."""
         code, index = state.failed_code, state.failed_index
@@ -300,8 +312,9 @@ class _Plan:
 
 
 def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
-        schedule: Schedule, progress: Progress | None) -> None:
-    """Step from start to stop in C (the run loop of :func:`master.cosim.simulation.run`)."""
+        schedule: Schedule, progress: Progress | None) -> str:
+    """Step from start to stop in C (the run loop of :func:`master.cosim.simulation.run`). Where an
+    FMU ends the simulation, the Python executor finishes that step; returns its note, else ""."""
     lib = library()
     plan = _Plan(system, network, recorder, schedule)
     s = system.scenario
@@ -310,6 +323,7 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
                    rows=recorder.count, step_min=math.inf)
     last_report = time.perf_counter()
     code = _PAUSED
+    ended = None
     try:
         while code != _DONE:
             code = lib.native_run(ctypes.byref(plan.loop), ctypes.byref(state),
@@ -319,7 +333,8 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
                 recorder.grow()
                 plan.point_at_rows()
             elif code == _FMI_FAILED:
-                raise plan.fmi_error(state)
+                ended = plan.ended(state)
+                break
             elif code == _JOINT_SINGULAR:
                 raise RunFailure(f"the joint step of {' and '.join(system.joint.sides)} is singular "
                                  f"at t = {state.t:.9g} s (a negative stiffness or damping at the "
@@ -343,5 +358,12 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
         stats.energy_residual_abs = state.energy_residual_abs
         stats.power_residual_max = state.power_residual_max
         stats.step_min, stats.step_max = state.step_min, state.step_max
+    if ended is not None:
+        h = min(s.step, s.stop - state.t)
+        rest = 1 + next(i for i, op in enumerate(schedule.operations)
+                        if op.code == Op.STEP and op.fmu == ended.fmu)
+        execute(schedule, network, state.t, h, rest)
+        return end_early(recorder, stats, ended, state.t, h)
     if progress is not None:
         progress(state.t)
+    return ""

@@ -144,6 +144,9 @@ class Scenario(_Strict):
     power_bonds: list[PowerBondSpec] | None = None
     initialization: list[InitialCopySpec] | None = None
     tables: dict[str, Table] = {}
+    # Whether outputs feed their inputs through directly (``fmu.output`` or a whole ``fmu``), where
+    # an FMU declares it wrongly or not at all (undeclared: it depends on every input).
+    feedthrough: dict[str, bool] = {}
     start: float = 0.0
     stop: float
     step: float = Field(gt=0)
@@ -263,18 +266,20 @@ def _apply_override(data: dict, override: str, path: Path) -> None:
     if keys[0] in (data.get("fmus") or {}):
         if len(keys) != 2:
             raise ScenarioError(f"--set {override}: expected FMU.VARIABLE=VALUE")
-        data.setdefault("parameters", {}).setdefault(keys[0], {})[keys[1]] = value
-    elif keys[0] in Scenario.model_fields:
-        target = data
-        for k in keys[:-1]:
-            target = target.setdefault(k, {})
-            if not isinstance(target, dict):
-                raise ScenarioError(f"--set {override}: {k} is not a mapping")
-        target[keys[-1]] = value
-    else:
+        keys = ["parameters", *keys]
+    elif keys[0] not in Scenario.model_fields:
         fmus = ", ".join(data.get("fmus") or {})
         raise ScenarioError(f"--set {override}: {keys[0]!r} is neither an FMU of {path.name} "
                             f"({fmus}) nor a scenario key")
+    target = data
+    for k in keys[:-1]:
+        target = target.setdefault(k, {})
+        if not isinstance(target, dict):
+            raise ScenarioError(f"--set {override}: {k} is not a mapping")
+    if value is None:  # null deletes a key, as in a file that extends another
+        target.pop(keys[-1], None)
+    else:
+        target[keys[-1]] = value
 
 
 def _one_line(error: ValidationError) -> str:

@@ -51,9 +51,9 @@ def run(system: System, progress: Progress | None = None) -> results.Result:
         schedule = make(system, network) if make else None
         if use_native:
             stats.executor = "native"
-            native.run(system, network, recorder, stats, schedule, progress)
+            message = native.run(system, network, recorder, stats, schedule, progress)
         else:
-            executor.run(system, network, recorder, stats, schedule, progress)
+            message = executor.run(system, network, recorder, stats, schedule, progress)
     except KeyboardInterrupt:
         status, message = "interrupted", "interrupted by the user"
     except RunFailure as error:

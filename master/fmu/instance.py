@@ -20,7 +20,7 @@ from fmpy import extract
 from fmpy.fmi1 import free, calloc
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2FMUstate, fmi2False,
-                       fmi2True)
+                       fmi2LastSuccessfulTime, fmi2Terminated, fmi2True)
 from fmpy.logging import addLoggerProxy
 
 from master.fmu.interface import Interface, Variable
@@ -39,6 +39,18 @@ class FmuError(RunFailure):
         detail = f": {message}" if message else ""
         super().__init__(f"{fmu}: {call} returned {name}{detail}")
         self.fmu, self.call, self.status, self.message = fmu, call, status, message
+
+
+class FmuTerminated(RunFailure):
+    """An FMU that ended the simulation itself: fmi2DoStep returned Discard and
+    fmi2GetBooleanStatus(fmi2Terminated) is true; ``time`` is its fmi2LastSuccessfulTime.
+
+    A fixed-step run ends there normally; an algorithm that cannot end early reports it as a
+    failure (hence a RunFailure)."""
+
+    def __init__(self, fmu: str, time: float):
+        super().__init__(f"{fmu} ended the simulation at t = {time:.9g} s")
+        self.fmu, self.time = fmu, time
 
 
 class MessageLog:
@@ -166,7 +178,23 @@ class Instance:
         """One communication step; ``final`` promises no rollback before ``t`` (FMI's noSet...)."""
         status = self._do_step(self.component, t, h, fmi2True if final else fmi2False)
         if status > 1:
-            raise FmuError(self.name, f"fmi2DoStep(t={t:.9g}, h={h:.3g})", status, self.last_error())
+            self.raise_step_failure(t, h, status)
+
+    def raise_step_failure(self, t: float, h: float, status: int):
+        """Raise what a failed fmi2DoStep from t over h means: FmuTerminated where the FMU ended the
+        simulation (Discard with fmi2Terminated), else FmuError."""
+        if status == 2 and self._status(self.slave.getBooleanStatus, fmi2Terminated, False):
+            raise FmuTerminated(self.name, self._status(self.slave.getRealStatus,
+                                                        fmi2LastSuccessfulTime, t))
+        raise FmuError(self.name, f"fmi2DoStep(t={t:.9g}, h={h:.3g})", status, self.last_error())
+
+    @staticmethod
+    def _status(inquire, kind: int, default):
+        """A status the FMU may not provide (FMPy raises where the call does not return OK)."""
+        try:
+            return inquire(kind)
+        except Exception:  # noqa: BLE001 - an FMU without the status inquiry
+            return default
 
     def step_addresses(self) -> tuple[int, int]:
         """Component and fmi2DoStep as C addresses (for a loop outside Python)."""

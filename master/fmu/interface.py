@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import hashlib
 import re
+import zipfile
+from xml.etree import ElementTree
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -38,7 +40,14 @@ class Variable:
     unit: str
     description: str
     items: list[str] = field(default_factory=list)  # Enumeration item names; item k has value k+1
-    feedthrough: bool = False  # an output that depends directly on inputs
+    # An output's inputs it depends on directly (base names); None where the FMU declares none,
+    # which FMI 2.0 reads as "depends on every input".
+    dependencies: list[str] | None = None
+
+    @property
+    def feedthrough(self) -> bool:
+        """An output that depends directly on inputs (declared, or by default)."""
+        return self.causality == "output" and (self.dependencies is None or bool(self.dependencies))
 
     @property
     def size(self) -> int:
@@ -86,17 +95,52 @@ def read(path: Path) -> Interface:
     path = Path(path)
     if not path.is_file():
         raise InterfaceError(f"FMU file not found: {path}")
+    version = _fmi_version(path)
+    if version is not None and version != "2.0":
+        raise InterfaceError(f"{path}: FMI {version} is not supported (FMI 2.0 Co-Simulation "
+                             "FMUs only)")
     try:
         md = read_model_description(str(path), validate=False)
     except Exception as error:  # FMPy raises plain exceptions for broken archives and XML
         raise InterfaceError(f"{path}: not a readable FMU ({error})") from None
     if md.coSimulation is None:
         raise InterfaceError(f"{path}: not a Co-Simulation FMU")
+    if md.coSimulation.needsExecutionTool:
+        raise InterfaceError(f"{path}: the FMU needs an external tool to run (needsExecutionTool), "
+                             "which exocosim cannot start")
     return Interface(path=path, model_description=md, variables=_group(md, path))
 
 
+def _fmi_version(path: Path) -> str | None:
+    """The fmiVersion of an FMU's model description, read before the rest (whose layout depends
+    on it); None where the archive cannot be read that far (FMPy then says why)."""
+    try:
+        with zipfile.ZipFile(path) as archive, archive.open("modelDescription.xml") as xml:
+            _, root = next(ElementTree.iterparse(xml, events=("start",)))
+            return root.get("fmiVersion")
+    except (OSError, KeyError, StopIteration, zipfile.BadZipFile, ElementTree.ParseError):
+        return None
+
+
+def _base(name: str) -> str:
+    match = _ELEMENT.match(name)
+    return match["base"] if match else name
+
+
+def _dependencies(md: ModelDescription, names: list[str]) -> list[str] | None:
+    """The inputs (base names) the elements ``names`` of an output depend on directly; None if an
+    element declares no dependencies (FMI 2.0: it may depend on every input)."""
+    declared = {u.variable.name: u.dependencies for u in md.outputs}
+    found: dict[str, None] = {}
+    for name in names:
+        depends = declared.get(name)
+        if depends is None:
+            return None
+        found.update((_base(v.name), None) for v in depends if v.causality == "input")
+    return list(found)
+
+
 def _group(md: ModelDescription, path: Path) -> dict[str, Variable]:
-    depends = {u.variable.name: u.dependencies for u in md.outputs}
     groups: dict[str, list[tuple[tuple[int, ...], object]]] = {}
     for sv in md.modelVariables:
         match = _ELEMENT.match(sv.name)
@@ -119,13 +163,12 @@ def _group(md: ModelDescription, path: Path) -> dict[str, Variable]:
         items = [item.name for item in declared.items] if first.type == "Enumeration" and declared \
             else []
         starts = [_start(sv) for sv in svs]
-        feedthrough = first.causality == "output" and any(
-            depends.get(sv.name) is None or len(depends.get(sv.name)) > 0 for sv in svs)
+        depends = _dependencies(md, [sv.name for sv in svs]) if first.causality == "output" else []
         variables[base] = Variable(
             name=base, type=first.type, causality=first.causality, variability=first.variability,
             shape=shape, vrs=[sv.valueReference for sv in svs],
             start=None if any(s is None for s in starts) else starts, unit=unit,
-            description=first.description or "", items=items, feedthrough=feedthrough)
+            description=first.description or "", items=items, dependencies=depends)
     return variables
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import subprocess
 import zipfile
 from pathlib import Path
 
@@ -19,6 +20,34 @@ DATA = Path(__file__).resolve().parent / "data"
 def test_fmus() -> dict[str, Path]:
     """The test FMUs (mass, spring), built into build/fmus if missing or stale."""
     return build.ensure_built(root=TEST_SOURCES, out_dir=build.REPO / "build" / "fmus")
+
+
+@pytest.fixture(scope="session")
+def stair_fmu(tmp_path_factory) -> Path:
+    """The hand-written third-party-style FMU of tests/fmu_sources/stair (no model.yaml: it is built
+    without the project's FMI layer, as another tool would)."""
+    source = TEST_SOURCES / "stair"
+    folder = tmp_path_factory.mktemp("stair")
+    library = folder / "stair.so"
+    subprocess.run(["cc", "-std=c11", "-O2", "-fPIC", "-shared", "-I", str(build.fmi_headers()),
+                    str(source / "stair.c"), "-o", str(library)], check=True)
+    fmu = folder / "stair.fmu"
+    with zipfile.ZipFile(fmu, "w") as archive:
+        archive.write(source / "modelDescription.xml", "modelDescription.xml")
+        archive.write(library, "binaries/linux64/stair.so")
+    return fmu
+
+
+def rewritten_description(source: Path, target: Path, old: str, new: str) -> Path:
+    """A copy of an FMU whose modelDescription.xml has ``old`` replaced by ``new``."""
+    def edit(name: str, data: bytes) -> bytes:
+        if name != "modelDescription.xml":
+            return data
+        assert old.encode() in data
+        return data.replace(old.encode(), new.encode())
+
+    rewrite(source, target, edit)
+    return target
 
 
 def two_mass(**changes) -> dict:

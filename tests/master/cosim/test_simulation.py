@@ -95,13 +95,20 @@ def test_ctrl_c_keeps_the_rows_so_far(write_scenario, name):
     assert 0.05 < result.frame["time"].iloc[-1] < 1000.0
 
 
-def test_algebraic_loop_is_a_scenario_error(write_scenario):
-    data = two_mass()
+def test_algebraic_loop_is_a_scenario_error_of_ordered_algorithms(write_scenario):
+    """The loop names its connections and the way out; jacobi needs no order and binds."""
+    data = two_mass(algorithm={"name": "gauss_seidel"})
     data["fmus"]["spring2"] = data["fmus"]["spring"]
     data["connections"] = ["spring.F_a -> spring2.x_a", "spring2.F_a -> spring.x_a"]
     data["power_bonds"] = []
-    with pytest.raises(ScenarioError, match="algebraic loop"):
+    message = r"algebraic loop through direct feedthrough: spring2?.F_a -> spring2?.x_a, " \
+              r"spring2?.F_a -> spring2?.x_a; state .*\(feedthrough: \{spring2?.F_a: false\}\) " \
+              r"or use algorithm jacobi"
+    with pytest.raises(ScenarioError, match=message):
         bind(write_scenario, data)
+    assert bind(write_scenario, data, ["algorithm.name=jacobi"]).exchange_order
+    stated = bind(write_scenario, data, ["feedthrough={spring2.F_a: false}"])
+    assert stated.exchange_order == ["spring", "a", "b", "spring2"]
 
 
 def test_statistics_count_time_per_fmu(write_scenario):

@@ -1,0 +1,232 @@
+/* A small FMI 2.0 Co-Simulation FMU written the way many tools export them, for the master's tests:
+ * its modelDescription.xml declares no output dependencies, it takes String and Enumeration
+ * parameters, moves its output on leaving initialization and may end the simulation itself.
+ *
+ *   x' = rate (mode up) or -rate (mode down), integrated exactly; y = u + x (direct feedthrough)
+ *   fmi2ExitInitializationMode adds jump to x; a step past stop_time (>= 0) ends at stop_time with
+ *   fmi2Discard and fmi2Terminated true; label_length is the length of the String label.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+
+enum { VR_U, VR_Y, VR_X, VR_RATE, VR_X0, VR_MODE, VR_LABEL, VR_STOP, VR_JUMP, VR_LENGTH };
+enum { MODE_UP = 1, MODE_DOWN = 2 };
+
+typedef struct {
+    double u, x, rate, x0, stop_time, jump, time;
+    int mode, terminated;
+    char label[64];
+} State;
+
+typedef struct {
+    State state;
+    fmi2CallbackFunctions callbacks;
+    char name[64];
+} Stair;
+
+static double output_y(const State *s) { return s->u + s->x; }
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cats[]) {
+    return fmi2OK;
+}
+
+fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String location,
+                              const fmi2CallbackFunctions *callbacks, fmi2Boolean visible,
+                              fmi2Boolean logging) {
+    if (type != fmi2CoSimulation) return NULL;
+    Stair *m = calloc(1, sizeof(Stair));
+    if (!m) return NULL;
+    m->callbacks = *callbacks;
+    strncpy(m->name, name ? name : "stair", sizeof m->name - 1);
+    m->state.rate = 1.0;
+    m->state.mode = MODE_UP;
+    m->state.stop_time = -1.0;
+    strcpy(m->state.label, "stair");
+    return m;
+}
+
+void fmi2FreeInstance(fmi2Component c) { free(c); }
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol,
+                               fmi2Real start, fmi2Boolean stop_defined, fmi2Real stop) {
+    ((Stair *)c)->state.time = start;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    State *s = &((Stair *)c)->state;
+    s->x = s->x0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    State *s = &((Stair *)c)->state;
+    s->x += s->jump;  /* the state settles when initialization ends, as some exports do */
+    return fmi2OK;
+}
+
+fmi2Status fmi2Terminate(fmi2Component c) { return fmi2OK; }
+fmi2Status fmi2Reset(fmi2Component c) { return fmi2Error; }
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
+    State *s = &((Stair *)c)->state;
+    for (size_t i = 0; i < n; i++) {
+        switch (vr[i]) {
+        case VR_U: v[i] = s->u; break;
+        case VR_Y: v[i] = output_y(s); break;
+        case VR_X: v[i] = s->x; break;
+        case VR_RATE: v[i] = s->rate; break;
+        case VR_X0: v[i] = s->x0; break;
+        case VR_STOP: v[i] = s->stop_time; break;
+        case VR_JUMP: v[i] = s->jump; break;
+        default: return fmi2Error;
+        }
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
+    State *s = &((Stair *)c)->state;
+    for (size_t i = 0; i < n; i++) {
+        switch (vr[i]) {
+        case VR_U: s->u = v[i]; break;
+        case VR_RATE: s->rate = v[i]; break;
+        case VR_X0: s->x0 = v[i]; break;
+        case VR_STOP: s->stop_time = v[i]; break;
+        case VR_JUMP: s->jump = v[i]; break;
+        default: return fmi2Error;
+        }
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
+    State *s = &((Stair *)c)->state;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] == VR_MODE) v[i] = s->mode;
+        else if (vr[i] == VR_LENGTH) v[i] = (fmi2Integer)strlen(s->label);
+        else return fmi2Error;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          const fmi2Integer v[]) {
+    State *s = &((Stair *)c)->state;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] != VR_MODE || (v[i] != MODE_UP && v[i] != MODE_DOWN)) return fmi2Error;
+        s->mode = v[i];
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) {
+    return n ? fmi2Error : fmi2OK;
+}
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          const fmi2Boolean v[]) {
+    return n ? fmi2Error : fmi2OK;
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) {
+    State *s = &((Stair *)c)->state;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] != VR_LABEL) return fmi2Error;
+        v[i] = s->label;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                         const fmi2String v[]) {
+    State *s = &((Stair *)c)->state;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] != VR_LABEL || strlen(v[i]) >= sizeof s->label) return fmi2Error;
+        strcpy(s->label, v[i]);
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    if (!*state) *state = malloc(sizeof(State));
+    if (!*state) return fmi2Error;
+    memcpy(*state, &((Stair *)c)->state, sizeof(State));
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+    memcpy(&((Stair *)c)->state, state, sizeof(State));
+    return fmi2OK;
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    free(*state);
+    *state = NULL;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
+    return fmi2Error;
+}
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t n) {
+    return fmi2Error;
+}
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t n,
+                                   fmi2FMUstate *state) {
+    return fmi2Error;
+}
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
+                                        const fmi2ValueReference z[], size_t nz,
+                                        const fmi2Real du[], fmi2Real dz[]) {
+    return fmi2Error;
+}
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                       const fmi2Integer order[], const fmi2Real v[]) {
+    return fmi2Error;
+}
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                        const fmi2Integer order[], fmi2Real v[]) {
+    return fmi2Error;
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
+    State *s = &((Stair *)c)->state;
+    double end = t + h, rate = s->mode == MODE_UP ? s->rate : -s->rate;
+    if (s->terminated) return fmi2Error;
+    if (s->stop_time >= 0.0 && end > s->stop_time) {
+        s->x += rate * (s->stop_time - t);
+        s->time = s->stop_time;
+        s->terminated = 1;
+        return fmi2Discard;
+    }
+    s->x += rate * h;
+    s->time = end;
+    return fmi2OK;
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c) { return fmi2Error; }
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status *v) { return fmi2Discard; }
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *v) {
+    if (k != fmi2LastSuccessfulTime) return fmi2Discard;
+    *v = ((Stair *)c)->state.time;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *v) {
+    return fmi2Discard;
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *v) {
+    if (k != fmi2Terminated) return fmi2Discard;
+    *v = ((Stair *)c)->state.terminated ? fmi2True : fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String *v) {
+    return fmi2Discard;
+}

@@ -1,0 +1,140 @@
+"""FMUs as other tools export them: the hand-written stair FMU (tests/fmu_sources/stair) declares no
+output dependencies, takes String and Enumeration parameters, moves its output on leaving
+initialization and can end the simulation itself; and FMUs whose capabilities do not fit the run."""
+
+from __future__ import annotations
+
+import re
+import shutil
+
+import numpy as np
+import pytest
+
+import master
+from master import cli
+from master.cosim import scenario, simulation
+from master.cosim.scenario import ScenarioError
+from master.fmu import interface
+from tests.master.conftest import rewritten_description, two_mass
+
+
+def ramp_pair(stair_fmu, **changes) -> dict:
+    """a (falling from x0 + jump) feeds b (rising from 0): b.y = a.y + b.x = 1.5 - 2t + t."""
+    data = {"fmus": {"a": str(stair_fmu), "b": str(stair_fmu)},
+            "parameters": {"a": {"mode": "down", "rate": 2.0, "x0": 1.0, "jump": 0.5},
+                           "b": {"label": "rising ramp"}},
+            "connections": ["a.y -> b.u"], "stop": 0.05, "step": 0.01,
+            "algorithm": {"name": "gauss_seidel"}}
+    data.update(changes)
+    return data
+
+
+def bind(write_scenario, data: dict, overrides=()):
+    return master.bind(scenario.load(write_scenario(data), list(overrides)))
+
+
+def test_outputs_without_declared_dependencies_depend_on_every_input(stair_fmu):
+    variables = interface.read(stair_fmu).variables
+    assert variables["y"].dependencies is None and variables["y"].feedthrough
+    assert variables["rate"].dependencies == [] and not variables["rate"].feedthrough
+
+
+@pytest.mark.parametrize("algorithm", [{"name": "gauss_seidel"}, {"name": "jacobi"},
+                                       {"name": "gauss_seidel", "native": False}])
+def test_feedthrough_string_and_enumeration_parameters_and_a_jump_at_initialization(
+        write_scenario, stair_fmu, algorithm):
+    """Exact ramps: b.y = a.y + b.x with a.x = 1 + 0.5 - 2 t (the jump taken when initialization
+    ends) and b.x = t; both algorithms see a.y of the same time since a.y feeds through."""
+    system = bind(write_scenario, ramp_pair(stair_fmu, algorithm=algorithm))
+    assert system.feedthrough == {"a"}
+    result = simulation.run(system)
+    assert result.completed, result.message
+    t = result.frame["time"].to_numpy()
+    np.testing.assert_allclose(t, np.arange(6) * 0.01, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(result.frame["a.x"], 1.5 - 2 * t, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(result.frame["b.y"], 1.5 - t, rtol=0, atol=1e-14)
+    assert (result.frame["b.label_length"] == len("rising ramp")).all()
+    assert (result.frame["a.label_length"] == len("stair")).all()
+
+
+def test_an_algebraic_loop_of_undeclared_outputs_names_them_and_the_way_out(write_scenario,
+                                                                             stair_fmu):
+    data = ramp_pair(stair_fmu, connections=["a.y -> b.u", "b.y -> a.u"])
+    with pytest.raises(ScenarioError, match=r"connections: algebraic loop through direct "
+                       r"feedthrough: [ab].y -> [ab].u, [ab].y -> [ab].u \([ab].y, [ab].y declare "
+                       r"no dependencies, .*\); state .* \(feedthrough: \{[ab].y: false\}\) or use "
+                       r"algorithm jacobi"):
+        bind(write_scenario, data)
+    assert simulation.run(bind(write_scenario, data, ["algorithm.name=jacobi"])).completed
+    stated = bind(write_scenario, data, ["feedthrough={b: false}"])
+    assert stated.feedthrough == {"a"} and stated.order == ["b", "a"]
+
+
+@pytest.mark.parametrize("native", [True, False])
+def test_an_fmu_that_ends_the_simulation_ends_the_run_at_its_last_time(write_scenario, stair_fmu,
+                                                                       native):
+    data = ramp_pair(stair_fmu, algorithm={"name": "gauss_seidel", "native": native})
+    data["parameters"]["b"]["stop_time"] = 0.0255
+    result = simulation.run(bind(write_scenario, data))
+    assert result.completed and result.message == "b ended the simulation at t = 0.0255 s"
+    frame = result.frame
+    np.testing.assert_allclose(frame["time"], [0, 0.01, 0.02, 0.0255], rtol=0, atol=1e-15)
+    assert frame["b.x"].iloc[-1] == pytest.approx(0.0255, abs=1e-15)
+    assert frame["master.step"].iloc[-1] == pytest.approx(0.0055, abs=1e-15)
+    assert result.statistics["simulated_time"] == pytest.approx(0.0255, abs=1e-15)
+
+
+def test_the_command_line_notes_the_fmu_that_ended_the_run(write_scenario, stair_fmu, tmp_path,
+                                                           capsys):
+    data = ramp_pair(stair_fmu)
+    data["parameters"]["a"]["stop_time"] = 0.03
+    code = cli.main(["run", str(write_scenario(data)), "--out", str(tmp_path / "out"),
+                     "--quiet"])
+    assert code == 0
+    assert "note: a ended the simulation at t = 0.03 s" in capsys.readouterr().err
+
+
+def test_an_fmu_named_without_a_path_is_found_beside_the_scenario(write_scenario, stair_fmu,
+                                                                  tmp_path):
+    shutil.copy(stair_fmu, tmp_path / "Stair.fmu")
+    system = bind(write_scenario, ramp_pair(stair_fmu, fmus={"a": "Stair", "b": "Stair"}))
+    assert system.interfaces["a"].path == tmp_path / "Stair.fmu"
+    with pytest.raises(ScenarioError, match=rf"fmus.a: no FMU named 'Chassis': no "
+                       rf"{tmp_path}/Chassis.fmu and none in fmu_sources/"):
+        bind(write_scenario, ramp_pair(stair_fmu, fmus={"a": "Chassis", "b": "Stair"}))
+
+
+@pytest.mark.parametrize("old, new, changes, message", [
+    ('fmiVersion="2.0"', 'fmiVersion="1.0"', {}, "FMI 1.0 is not supported"),
+    ('canSerializeFMUstate="false"', 'canSerializeFMUstate="false" needsExecutionTool="true"', {},
+     "needs an external tool"),
+    ('canGetAndSetFMUstate="true"', 'canGetAndSetFMUstate="false"',
+     {"algorithm": {"name": "iterative"}}, "does not declare canGetAndSetFMUstate, but the "
+                                           "iterative algorithm rolls every FMU back"),
+    ('canHandleVariableCommunicationStepSize="true"',
+     'canHandleVariableCommunicationStepSize="false"',
+     {"algorithm": {"name": "jacobi", "adaptive": {"min_step": 1e-3, "max_step": 1e-2}}},
+     "does not declare canHandleVariableCommunicationStepSize, but algorithm.adaptive"),
+    ('canHandleVariableCommunicationStepSize="true"',
+     'canHandleVariableCommunicationStepSize="false"', {"stop": 0.055},
+     r"the last step is shorter; choose stop on the step grid"),
+])
+def test_capabilities_the_run_needs_are_checked_at_load(write_scenario, stair_fmu, tmp_path, old,
+                                                        new, changes, message, capsys):
+    changed = rewritten_description(stair_fmu, tmp_path / "changed.fmu", old, new)
+    data = ramp_pair(stair_fmu, fmus={"a": str(changed), "b": str(stair_fmu)}, **changes)
+    path = write_scenario(data)
+    assert cli.main(["run", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert "fmus.a: " in err and re.search(message, err), err
+
+
+def test_null_in_set_deletes_a_key(write_scenario, tmp_path):
+    (tmp_path / "push.csv").write_text("time,F[1],F[2],F[3]\n0,0,0,0\n1,1,0,0\n")
+    data = two_mass(tables={"push": {"file": "push.csv", "connect": {"F": "b.wrench_ext"}}})
+    path = write_scenario(data)
+    assert scenario.load(path).tables
+    assert scenario.load(path, ["tables=null"]).tables == {}
+    assert scenario.load(path, ["a.m=null"]).parameters["a"] == {"x0": [0.1, 0.0, -0.05],
+                                                                 "v0": [0.0, 0.2, 0.0]}
