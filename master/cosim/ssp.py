@@ -8,17 +8,20 @@ runs the system as this master's ``jacobi`` algorithm does.
 
 Initial copies (the exoskeleton's handle pose taken from the human's hand) have no SSP equivalent:
 the exporter evaluates them once, as the master's initialization does, and writes the copied values
-as parameter values. Table inputs, power bonds and recording settings are master features and are
-not part of an SSP; a scenario with table inputs is refused.
+as parameter values. An SSP has no signal sources: each table input becomes a small FMU that plays
+the table (:mod:`master.cosim.table_fmu`, component ``table_NAME``) connected to the inputs the table
+fed. Power bonds and recording settings are master features and are not part of an SSP.
 """
 
 from __future__ import annotations
 
+import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
-from master.cosim.binding import Port, Setting, System
+from master.cosim import table_fmu
+from master.cosim.binding import Port, Setting, System, TableInput
 from master.errors import UsageError
 
 NS = {
@@ -40,25 +43,39 @@ def export(system: System, path: Path | str) -> Path:
     path = Path(path)
     if path.suffix != ".ssp":
         raise SspError(f"{path.name}: an SSP file ends in .ssp")
-    if system.tables:
-        names = ", ".join(sorted({t.name for t in system.tables}))
-        raise SspError(f"table inputs ({names}) cannot be exported: SSP has no signal sources")
-    sources = {name: f"resources/{iface.path.name}" for name, iface in system.interfaces.items()}
+    tables = _tables(system)
+    taken = [name for name in tables if name in system.interfaces]
+    if taken:
+        raise SspError(f"the table FMU's name {taken[0]} is an FMU instance of the scenario already")
+    files = {name: iface.path for name, iface in system.interfaces.items()}
+    sources = {name: f"resources/{file.name}" for name, file in files.items()}
+    sources |= {name: f"resources/{name}.fmu" for name in tables}
     copies = _initial_copies(system)
     replaced = {str(c.port) for c in copies}
     settings = [st for st in system.settings if str(st.port) not in replaced] + copies
-    document = system_structure(system, sources, settings)
+    document = system_structure(system, sources, settings, tables)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
-        archive.writestr("SystemStructure.ssd", document)
-        for name in dict.fromkeys(sources.values()):
-            iface = next(i for n, i in system.interfaces.items() if sources[n] == name)
-            archive.write(iface.path, name)
+    with tempfile.TemporaryDirectory(prefix="exocosim-tables-") as folder:
+        files |= {name: table_fmu.build_player(inputs, Path(folder))
+                  for name, inputs in tables.items()}
+        with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
+            archive.writestr("SystemStructure.ssd", document)
+            for name in dict.fromkeys(sources.values()):
+                archive.write(next(files[n] for n in files if sources[n] == name), name)
     return path
 
 
-def system_structure(system: System, sources: dict[str, str], settings: list[Setting]) -> str:
-    """The SystemStructure.ssd document."""
+def _tables(system: System) -> dict[str, list[TableInput]]:
+    """The table inputs of a system by the name of the FMU that plays them."""
+    tables: dict[str, list[TableInput]] = {}
+    for table in system.tables:
+        tables.setdefault(table_fmu.instance_name(table.name), []).append(table)
+    return tables
+
+
+def system_structure(system: System, sources: dict[str, str], settings: list[Setting],
+                     tables: dict[str, list[TableInput]]) -> str:
+    """The SystemStructure.ssd document (``tables``: the table FMUs' inputs, by component)."""
     for prefix, uri in NS.items():
         ET.register_namespace(prefix, uri)
     s = system.scenario
@@ -67,8 +84,16 @@ def system_structure(system: System, sources: dict[str, str], settings: list[Set
     ssd_system = ET.SubElement(root, _q("ssd:System"), name="system",
                                description=s.description or "exported by exocosim")
     elements = ET.SubElement(ssd_system, _q("ssd:Elements"))
-    connectors = _connectors(system)
-    for name in system.interfaces:
+    links = [(w.source.fmu, w.source.variable.element_names(), w.target)
+             for w in system.wires]
+    for name, inputs in tables.items():
+        offset = 0
+        for table in inputs:
+            size = table.target.variable.size
+            links.append((name, [f"values[{offset + i + 1}]" for i in range(size)], table.target))
+            offset += size
+    connectors = _connectors(system, links)
+    for name in sources:
         component = ET.SubElement(elements, _q("ssd:Component"), name=name, source=sources[name],
                                   type="application/x-fmu-sharedlibrary")
         if connectors[name]:
@@ -80,10 +105,10 @@ def system_structure(system: System, sources: dict[str, str], settings: list[Set
         if own:
             _parameter_binding(component, own)
     connections = ET.SubElement(ssd_system, _q("ssd:Connections"))
-    for wire in system.wires:
-        for out, into in zip(wire.source.variable.element_names(), wire.target.variable.element_names()):
-            ET.SubElement(connections, _q("ssd:Connection"), startElement=wire.source.fmu,
-                          startConnector=out, endElement=wire.target.fmu, endConnector=into)
+    for source, outputs, target in links:
+        for out, into in zip(outputs, target.variable.element_names()):
+            ET.SubElement(connections, _q("ssd:Connection"), startElement=source,
+                          startConnector=out, endElement=target.fmu, endConnector=into)
     experiment = ET.SubElement(root, _q("ssd:DefaultExperiment"), startTime=repr(s.start),
                                stopTime=repr(s.stop))
     annotation = ET.SubElement(ET.SubElement(experiment, _q("ssd:Annotations")),
@@ -94,12 +119,15 @@ def system_structure(system: System, sources: dict[str, str], settings: list[Set
     return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
 
 
-def _connectors(system: System) -> dict[str, dict[str, str]]:
+def _connectors(system: System, links: list[tuple[str, list[str], Port]]) -> dict[str, dict[str, str]]:
+    """Every component's connected elements and their kind; ``links`` as (source component, its
+    output elements, target port)."""
     connectors: dict[str, dict[str, str]] = {name: {} for name in system.interfaces}
-    for wire in system.wires:
-        for end, kind in ((wire.source, "output"), (wire.target, "input")):
-            for element in end.variable.element_names():
-                connectors[end.fmu][element] = kind
+    for source, outputs, target in links:
+        for element in outputs:
+            connectors.setdefault(source, {})[element] = "output"
+        for element in target.variable.element_names():
+            connectors[target.fmu][element] = "input"
     return connectors
 
 

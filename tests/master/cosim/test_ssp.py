@@ -134,3 +134,63 @@ def test_each_fmu_loads_and_steps_alone_in_libcosim(name, test_fmus):
                if v.causality == 2 and v.type == 0]  # Real outputs
     values = observer.last_real_values(index, outputs)
     assert outputs and np.isfinite(values).all()
+
+
+@pytest.mark.parametrize("interpolation", ["linear", "hold"])
+def test_a_table_input_is_exported_as_an_fmu_that_plays_it(write_scenario, tmp_path, interpolation):
+    """A free mass pushed by a table: in libcosim the table FMU feeds the same force as this master's
+    table input under jacobi, so the mass moves the same at every communication point (to rounding:
+    libcosim counts time in nanoseconds, so its communication points differ in the last bits)."""
+    (tmp_path / "push.csv").write_text("time,F[1],F[2],F[3]\n0,0,0,0\n0.013,1,0.3,-2\n"
+                                       "0.071,-0.5,0,0.1\n0.2,0,0,0\n")
+    data = {"fmus": {"a": two_mass()["fmus"]["a"]}, "parameters": {"a": {"m": 2.0}},
+            "tables": {"push": {"file": "push.csv", "interpolation": interpolation,
+                                "connect": {"F": "a.F"}}},
+            "stop": 0.12, "step": 0.01, "algorithm": {"name": "jacobi"}}
+    system = master.bind(scenario.load(write_scenario(data)))
+    path = ssp.export(system, tmp_path / "push.ssp")
+    with zipfile.ZipFile(path) as archive:
+        assert "resources/table_push.fmu" in archive.namelist()
+    ours = simulation.run(system)
+    columns = ["a.x[1]", "a.x[2]", "a.x[3]", "a.v[1]", "a.v[3]"]
+    theirs = run_libcosim(path, columns, len(ours.frame) - 1)
+    mine = ours.frame[columns].to_numpy()[1:]
+    assert np.abs(mine).max() > 1e-4
+    np.testing.assert_allclose(theirs, mine, rtol=0, atol=1e-12 * np.abs(mine).max())
+
+
+@pytest.mark.parametrize("interpolation", ["linear", "hold"])
+def test_the_table_fmu_plays_the_table_as_the_master_interpolates_it(tmp_path, interpolation):
+    """At every communication point of an importer (on the rows and between them) the FMU's output
+    is the master's interpolation, to the bit."""
+    from master.cosim import table_fmu, tables
+    from master.cosim.binding import Port, TableInput
+    from master.fmu.interface import read
+    from tests.conftest import Fmu
+
+    target = read(build.ensure_built(["process"])["process"]).variables["force"]
+    times = np.array([0.0, 0.013, 0.071, 0.2])
+    values = np.random.default_rng(3).normal(size=(4, 3))
+    inputs = [TableInput("push", Port("p", target), times, values, interpolation)]
+    fmu = Fmu(table_fmu.build_player(inputs, tmp_path)).instantiate().initialize()
+    t, h = 0.0, 0.003
+    np.testing.assert_array_equal(fmu["values"], values[0])
+    for k in range(80):
+        fmu.slave.doStep(t, h)
+        t += h
+        expected = tables.interpolate(times, values, t, interpolation == "hold")
+        np.testing.assert_array_equal(fmu["values"], expected)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", sorted(build.REPO.glob("scenarios/*.yaml")), ids=lambda p: p.stem)
+def test_every_shipped_scenario_exports(path, tmp_path):
+    """Each table input becomes a table FMU in the archive, connected to the inputs it fed."""
+    system = master.bind(scenario.load(path))
+    exported = ssp.export(system, tmp_path / f"{path.stem}.ssp")
+    with zipfile.ZipFile(exported) as archive:
+        names = archive.namelist()
+        document = archive.read("SystemStructure.ssd").decode()
+    for table in {t.name for t in system.tables}:
+        assert f"resources/table_{table}.fmu" in names
+        assert f'startElement="table_{table}"' in document

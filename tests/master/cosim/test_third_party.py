@@ -138,3 +138,25 @@ def test_null_in_set_deletes_a_key(write_scenario, tmp_path):
     assert scenario.load(path, ["tables=null"]).tables == {}
     assert scenario.load(path, ["a.m=null"]).parameters["a"] == {"x0": [0.1, 0.0, -0.05],
                                                                  "v0": [0.0, 0.2, 0.0]}
+
+
+def test_every_step_is_the_same_in_libcosim_including_the_jump_at_initialization(
+        write_scenario, stair_fmu, tmp_path):
+    """The exported pair in libcosim's fixed-step algorithm equals this master's jacobi at every
+    communication point. libcosim observes b.y = b.u + b.x right after b's step, before the
+    exchange: b.u is still the value of the step's start, which this master recorded a step
+    earlier. (mode stays at its start: libcosim ignores Enumeration variables.)"""
+    from master.cosim import ssp
+    from tests.master.cosim.test_ssp import run_libcosim
+
+    data = ramp_pair(stair_fmu, algorithm={"name": "jacobi"})
+    del data["parameters"]["a"]["mode"]
+    system = bind(write_scenario, data)
+    ours = simulation.run(system).frame
+    theirs = run_libcosim(ssp.export(system, tmp_path / "pair.ssp"), ["a.x", "a.y", "b.x", "b.y"],
+                          len(ours) - 1)
+    np.testing.assert_allclose(theirs[:, :3], ours[["a.x", "a.y", "b.x"]].to_numpy()[1:], rtol=0,
+                               atol=1e-14)
+    held = (ours["b.y"] - ours["b.x"]).to_numpy()[:-1]  # b.u over each step
+    np.testing.assert_allclose(theirs[:, 3], held + ours["b.x"].to_numpy()[1:], rtol=0, atol=1e-14)
+    assert ours["a.x"].iloc[0] == 1.5  # the jump is in both masters' first step
