@@ -19,7 +19,10 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from master.cosim import ssp_import
 from master.errors import UsageError
+
+SSP_SUFFIXES = (".ssp", ".ssd")  # a system read from SSP (master.cosim.ssp_import)
 
 
 class ScenarioError(UsageError):
@@ -209,6 +212,8 @@ def _read_chain(path: Path, seen: list[Path]) -> dict:
     if not path.is_file():
         where = f"{seen[-1]}: extends" if seen else "scenario file"
         raise ScenarioError(f"{where}: file not found: {path}")
+    if path.suffix in SSP_SUFFIXES:
+        return ssp_import.read(path)
     try:
         data = _yaml(path.read_text()) or {}
     except yaml.YAMLError as error:
@@ -220,6 +225,10 @@ def _read_chain(path: Path, seen: list[Path]) -> dict:
         raise ScenarioError(f"{path}: a scenario is a mapping of keys (fmus, stop, step, ...)")
     _absolute_paths(data, path.parent)
     base = data.pop("extends", None)
+    system = data.pop("ssp", None)
+    if base is not None and system is not None:
+        raise ScenarioError(f"{path}: a scenario extends another file or an SSP (ssp:), not both")
+    base = base if system is None else system
     if base is None:
         return data
     merged = _read_chain((path.parent / base).resolve(), [*seen, path])

@@ -87,11 +87,11 @@ def system_structure(system: System, sources: dict[str, str], settings: list[Set
     links = [(w.source.fmu, w.source.variable.element_names(), w.target)
              for w in system.wires]
     for name, inputs in tables.items():
-        offset = 0
         for table in inputs:
-            size = table.target.variable.size
-            links.append((name, [f"values[{offset + i + 1}]" for i in range(size)], table.target))
-            offset += size
+            output = table_fmu.output_name(table)
+            names = [output + n[len(table.target.variable.name):]
+                     for n in table.target.variable.element_names()]
+            links.append((name, names, table.target))
     connectors = _connectors(system, links)
     for name in sources:
         component = ET.SubElement(elements, _q("ssd:Component"), name=name, source=sources[name],

@@ -1,7 +1,7 @@
 """A table input as a small FMU, for masters without table inputs (an SSP has no signal sources).
 
-:func:`build` writes a source folder for one table of a scenario: a model.yaml declaring one Real
-output ``values`` (the table's connected columns side by side, in the order of its connections),
+:func:`build_player` writes a source folder for one table of a scenario: a model.yaml declaring one Real
+output per input the table feeds (``FMU_VARIABLE``, the target's shape),
 the player (``table_fmu/player.c``, built on the project's shared FMI layer) and the table as
 resources/table.txt; and builds it. The FMU's output at time t is the table's value at t as
 :mod:`master.cosim.tables` computes it, so a master that exchanges after each step (jacobi, libcosim)
@@ -26,6 +26,11 @@ def instance_name(table: str) -> str:
     return f"table_{table}"
 
 
+def output_name(table: TableInput) -> str:
+    """The table FMU's output that feeds ``table.target``: ``FMU_VARIABLE``."""
+    return f"{table.target.fmu}_{table.target.variable.name}"
+
+
 def build_player(inputs: list[TableInput], folder: Path) -> Path:
     """Build the FMU playing one table; returns the .fmu file (in ``folder``).
 
@@ -43,11 +48,19 @@ def build_player(inputs: list[TableInput], folder: Path) -> Path:
     declaration = {
         "description": f"table {inputs[0].name} of an exocosim scenario, played for {targets}",
         "mujoco": False,
-        "variables": [{"name": "values", "causality": "output", "shape": int(values.shape[1]),
-                       "unit": "1", "description": f"the table's columns for {targets}"}],
+        "variables": [{"name": output_name(i), "causality": "output",
+                       "shape": list(i.target.variable.shape) or None,
+                       "unit": i.target.variable.unit or "1",
+                       "description": f"the table's columns for {i.target}"} for i in inputs],
     }
+    for variable in declaration["variables"]:
+        if variable["shape"] is None:
+            del variable["shape"]
     (source / "model.yaml").write_text(yaml.safe_dump(declaration, sort_keys=False))
     (source / "player.c").write_text(PLAYER.read_text())
+    (source / "outputs.h").write_text(
+        f"#define OUTPUTS(v) {{{', '.join(f'(v)->{output_name(i)}' for i in inputs)}}}\n"
+        f"#define OUTPUT_SIZES {{{', '.join(str(i.target.variable.size) for i in inputs)}}}\n")
     hold = int(inputs[0].interpolation == "hold")
     rows = [" ".join(repr(float(x)) for x in (t, *row)) for t, row in zip(times, values)]
     (source / "resources" / "table.txt").write_text(

@@ -1,5 +1,7 @@
-/* A table input as an FMU: plays a sampled signal (resources/table.txt) on its output `values`, for
- * masters without table inputs (master/cosim/table_fmu.py generates its model.yaml and data).
+/* A table input as an FMU: plays a sampled signal (resources/table.txt) on its outputs, one per input
+ * the table feeds, for masters without table inputs (master/cosim/table_fmu.py generates model.yaml,
+ * the data and "outputs.h", which names the outputs in the table's column order: OUTPUTS(v) is the
+ * list of their arrays in v, OUTPUT_SIZES their element counts).
  *
  * The output at the FMU's time t is the table's value as master/cosim/tables.py computes it, with
  * the same arithmetic: linear between rows (or the earlier row held), the first or last row outside
@@ -12,13 +14,21 @@
 #include <stdlib.h>
 
 #include "fmu.h"
+#include "outputs.h"
 
 typedef struct {
     int rows, width, hold;
     double *times, *values; /* rows; rows x width */
 } Table;
 
-#define WIDTH ((int)(sizeof(((ModelVariables *)0)->values) / sizeof(double)))
+static const int sizes[] = OUTPUT_SIZES;
+#define COUNT ((int)(sizeof sizes / sizeof sizes[0]))
+
+static int width(void) {
+    int n = 0;
+    for (int k = 0; k < COUNT; k++) n += sizes[k];
+    return n;
+}
 
 static void free_table(Table *table) {
     if (!table) return;
@@ -29,8 +39,8 @@ static void free_table(Table *table) {
 
 static fmi2Status read_table(Instance *inst, FILE *file, Table *table) {
     if (fscanf(file, "%d %d %d", &table->rows, &table->width, &table->hold) != 3 ||
-        table->rows < 1 || table->width != WIDTH) {
-        log_error(inst, "table.txt: expected a header 'rows %d hold'", WIDTH);
+        table->rows < 1 || table->width != width()) {
+        log_error(inst, "table.txt: expected a header 'rows %d hold'", width());
         return fmi2Error;
     }
     table->times = calloc((size_t)table->rows, sizeof(double));
@@ -87,17 +97,23 @@ static int rows_up_to(const Table *table, double t) {
     return low;
 }
 
+/* Column c of the table's value at the FMU's time, as tables.py computes it. */
+static double column(const Table *table, int i, double w, int c) {
+    const double *before = table->values + (size_t)(i > 0 ? i - 1 : 0) * table->width;
+    if (i == 0 || i == table->rows || table->hold) return before[c];
+    const double *after = before + table->width;
+    return before[c] + w * (after[c] - before[c]);
+}
+
 fmi2Status model_outputs(Instance *inst) {
     const Table *table = inst->model;
-    double *out = inst->v.values;
-    const int i = rows_up_to(table, inst->time), n = table->width;
-    const double *before = table->values + (size_t)(i > 0 ? i - 1 : 0) * n;
-    if (i == 0 || i == table->rows || table->hold) {
-        for (int c = 0; c < n; c++) out[c] = before[c];
-        return fmi2OK;
-    }
-    const double *after = before + n;
-    const double w = (inst->time - table->times[i - 1]) / (table->times[i] - table->times[i - 1]);
-    for (int c = 0; c < n; c++) out[c] = before[c] + w * (after[c] - before[c]);
+    ModelVariables *v = &inst->v;
+    double *outputs[] = OUTPUTS(v);
+    const int i = rows_up_to(table, inst->time);
+    const double w = i > 0 && i < table->rows ?
+        (inst->time - table->times[i - 1]) / (table->times[i] - table->times[i - 1]) : 0.0;
+    int c = 0;
+    for (int k = 0; k < COUNT; k++)
+        for (int e = 0; e < sizes[k]; e++, c++) outputs[k][e] = column(table, i, w, c);
     return fmi2OK;
 }

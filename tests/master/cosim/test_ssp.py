@@ -174,12 +174,12 @@ def test_the_table_fmu_plays_the_table_as_the_master_interpolates_it(tmp_path, i
     inputs = [TableInput("push", Port("p", target), times, values, interpolation)]
     fmu = Fmu(table_fmu.build_player(inputs, tmp_path)).instantiate().initialize()
     t, h = 0.0, 0.003
-    np.testing.assert_array_equal(fmu["values"], values[0])
+    np.testing.assert_array_equal(fmu["p_force"], values[0])
     for k in range(80):
         fmu.slave.doStep(t, h)
         t += h
         expected = tables.interpolate(times, values, t, interpolation == "hold")
-        np.testing.assert_array_equal(fmu["values"], expected)
+        np.testing.assert_array_equal(fmu["p_force"], expected)
 
 
 @pytest.mark.slow

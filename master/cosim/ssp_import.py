@@ -1,0 +1,289 @@
+"""Import of an SSP 1.0 system (System Structure and Parameterization) as a scenario.
+
+An ``.ssp`` archive (SystemStructure.ssd with its FMUs, usually under resources/) or a bare ``.ssd``
+file (FMU sources relative to it) becomes the mapping a scenario file would hold: its components as
+``fmus``, their parameter bindings (inline ``ssv:ParameterSet`` or ``.ssv`` files) as ``parameters``,
+its connections as ``connections`` and its default experiment's start and stop (and the Open
+Simulation Platform's fixed step, where given) as ``start``, ``stop`` and ``step``. The run's
+algorithm, step and recording come from a scenario that names the SSP (``ssp: system.ssp``) and
+extends it, or from ``--set``.
+
+This master connects whole variables: the element connections of a vector (``x[1]``, ``x[2]``, ...)
+are joined into one connection where they connect every element in order. What it cannot express
+(nested systems, signal dictionaries, connections with a unit conversion or a linear
+transformation, parameter mappings) is refused with a one-line :class:`SspImportError`.
+"""
+
+from __future__ import annotations
+
+import re
+import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
+
+from master.errors import UsageError
+from master.fmu import interface
+
+SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
+SSC = "{http://ssp-standard.org/SSP1/SystemStructureCommon}"
+SSV = "{http://ssp-standard.org/SSP1/SystemStructureParameterValues}"
+OSP = "{http://opensimulationplatform.com/SSP/OSPAnnotations}"
+_ELEMENT = re.compile(r"^(?P<base>[^\[\]]+)\[(?P<index>\d+(?:,\d+)*)\]$")
+
+
+class SspImportError(UsageError):
+    """An SSP file that cannot be read or holds what this master cannot run."""
+
+
+def read(path: Path) -> dict:
+    """The scenario mapping of an .ssp archive or an .ssd file (paths absolute).
+
+    ====  ============================================================================================
+    path  the .ssp or .ssd file
+    ====  ============================================================================================
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise SspImportError(f"{path}: file not found")
+    if path.suffix == ".ssp":
+        folder = _unpack(path)
+        ssd = folder / "SystemStructure.ssd"
+        if not ssd.is_file():
+            raise SspImportError(f"{path}: the archive holds no SystemStructure.ssd")
+    else:
+        folder, ssd = path.parent, path
+    return _System(path, folder, _parse(ssd, path)).scenario()
+
+
+def _unpack(path: Path) -> Path:
+    """The archive extracted to a folder of its own that lives as long as the process."""
+    folder = Path(tempfile.mkdtemp(prefix=f"exocosim-ssp-{path.stem}-"))
+    try:
+        with zipfile.ZipFile(path) as archive:
+            for name in archive.namelist():
+                if name.startswith("/") or ".." in Path(name).parts:
+                    raise SspImportError(f"{path}: the archive member {name!r} leaves the archive")
+            archive.extractall(folder)
+    except (zipfile.BadZipFile, OSError) as error:
+        raise SspImportError(f"{path}: not a readable SSP archive ({error})") from None
+    return folder
+
+
+def _parse(file: Path, where: Path) -> ET.Element:
+    try:
+        return ET.fromstring(file.read_bytes())
+    except ET.ParseError as error:
+        raise SspImportError(f"{where}: {file.name} is not valid XML ({error})") from None
+    except OSError as error:
+        raise SspImportError(f"{where}: {file.name} cannot be read ({error})") from None
+
+
+def _element_base(name: str) -> tuple[str, tuple[int, ...]]:
+    match = _ELEMENT.match(name)
+    if not match:
+        return name, ()
+    return match["base"], tuple(int(i) for i in match["index"].split(","))
+
+
+class _System:
+    """One SSD's root system, read into a scenario mapping."""
+
+    def __init__(self, path: Path, folder: Path, root: ET.Element):
+        self.path, self.folder, self.root = path, folder, root
+        if root.tag != f"{SSD}SystemStructureDescription":
+            self.fail("the document is no ssd:SystemStructureDescription")
+        self.system = root.find(f"{SSD}System")
+        if self.system is None:
+            self.fail("the description holds no ssd:System")
+        self.interfaces: dict[str, interface.Interface] = {}
+
+    def fail(self, message: str):
+        raise SspImportError(f"{self.path}: {message}")
+
+    def scenario(self) -> dict:
+        if self.system.find(f"{SSD}SignalDictionaries") is not None:
+            self.fail("signal dictionaries are not supported")
+        data: dict = {"description": self.system.get("description") or self.root.get("name") or "",
+                      "fmus": self.components()}
+        data["parameters"] = {name: self.parameters(name, component)
+                              for name, component in self._components()}
+        data["parameters"] = {n: p for n, p in data["parameters"].items() if p}
+        data["connections"] = self.connections()
+        data.update(self.experiment())
+        return data
+
+    # -- components --
+
+    def _components(self) -> list[tuple[str, ET.Element]]:
+        elements = self.system.find(f"{SSD}Elements")
+        found = []
+        for element in list(elements) if elements is not None else []:
+            name = element.get("name", "")
+            if element.tag == f"{SSD}System":
+                self.fail(f"element {name}: nested systems are not supported")
+            if element.tag != f"{SSD}Component":
+                self.fail(f"element {name}: {element.tag.split('}')[-1]} is not supported")
+            found.append((name, element))
+        if not found:
+            self.fail("the system has no components")
+        return found
+
+    def components(self) -> dict[str, str]:
+        fmus = {}
+        for name, component in self._components():
+            if not name.isidentifier():
+                self.fail(f"component {name!r}: this master names instances by identifiers")
+            kind = component.get("type", "application/x-fmu-sharedlibrary")
+            if kind != "application/x-fmu-sharedlibrary":
+                self.fail(f"component {name}: type {kind} is not supported (FMUs only)")
+            source = component.get("source", "")
+            file = (self.folder / source).resolve()
+            if not source or not file.is_file():
+                self.fail(f"component {name}: its FMU {source!r} is not found "
+                          f"{'in the archive' if self.path.suffix == '.ssp' else 'beside the file'}")
+            try:
+                self.interfaces[name] = interface.read(file)
+            except interface.InterfaceError as error:
+                self.fail(f"component {name}: {error}")
+            fmus[name] = str(file)
+        return fmus
+
+    # -- parameters --
+
+    def parameters(self, name: str, component: ET.Element) -> dict:
+        values: dict[str, object] = {}
+        for binding in component.iterfind(f"{SSD}ParameterBindings/{SSD}ParameterBinding"):
+            if binding.find(f"{SSD}ParameterMapping") is not None:
+                self.fail(f"component {name}: parameter mappings are not supported")
+            prefix = binding.get("prefix", "")
+            source = binding.get("source")
+            if source:
+                parameter_set = _parse(self.folder / source, self.path) \
+                    if (self.folder / source).is_file() else self.fail(
+                        f"component {name}: parameter file {source!r} not found")
+            else:
+                parameter_set = binding.find(f"{SSD}ParameterValues/{SSV}ParameterSet")
+            if parameter_set is None:
+                continue
+            for parameter in parameter_set.iterfind(f"{SSV}Parameters/{SSV}Parameter"):
+                element = parameter.get("name", "")
+                values[element.removeprefix(prefix)] = self.value(name, element, parameter)
+        return self.grouped(name, values)
+
+    def value(self, component: str, element: str, parameter: ET.Element):
+        try:
+            return self._value(component, element, parameter)
+        except ValueError:
+            self.fail(f"component {component}: parameter {element}: the value is not of its type")
+
+    def _value(self, component: str, element: str, parameter: ET.Element):
+        for child in parameter:
+            kind = child.tag.removeprefix(SSV)
+            text = child.get("value")
+            if kind in ("Real", "Integer", "Boolean", "String", "Enumeration") and text is None:
+                self.fail(f"component {component}: parameter {element} has no value")
+            if kind == "Real":
+                if child.get("unit"):
+                    self.fail(f"component {component}: parameter {element}: values in a unit of "
+                              "their own are not supported")
+                return float(text)
+            if kind == "Integer":
+                return int(text)
+            if kind == "Boolean":
+                return text in ("true", "1")
+            if kind in ("String", "Enumeration"):
+                return text
+        self.fail(f"component {component}: parameter {element} has no value of a known type")
+
+    def grouped(self, component: str, values: dict[str, object]) -> dict:
+        """Element values joined into the whole variables a scenario gives (elements not given keep
+        their start values)."""
+        variables = self.interfaces[component].variables
+        grouped: dict[str, object] = {}
+        for element, value in values.items():
+            base, index = _element_base(element)
+            variable = variables.get(base)
+            if variable is None or (index and variable.element_names().count(element) == 0):
+                self.fail(f"component {component}: parameter {element}: no such variable")
+            if variable.type == "Enumeration" and isinstance(value, int):
+                if not 0 < value <= len(variable.items):
+                    self.fail(f"component {component}: parameter {element}: {value} is no item")
+                value = variable.items[value - 1]
+            if not variable.shape:
+                grouped[base] = value
+                continue
+            flat = grouped.setdefault(base, list(variable.start or [None] * variable.size))
+            flat[variable.element_names().index(element)] = value
+        for base, value in grouped.items():
+            shape = variables[base].shape
+            if len(shape) == 2:
+                grouped[base] = [value[r * shape[1]:(r + 1) * shape[1]] for r in range(shape[0])]
+        return grouped
+
+    # -- connections --
+
+    def connections(self) -> list[str]:
+        pairs: dict[tuple[str, str, str, str], list[tuple[str, str]]] = {}
+        block = self.system.find(f"{SSD}Connections")
+        for c in list(block) if block is not None else []:
+            start, end = c.get("startElement"), c.get("endElement")
+            out, into = c.get("startConnector", ""), c.get("endConnector", "")
+            text = f"{start}.{out} -> {end}.{into}"
+            if start is None or end is None:
+                self.fail(f"connection {text}: connections to the system's own connectors are not "
+                          "supported")
+            if c.find(f"{SSC}LinearTransformation") is not None or \
+                    c.find(f"{SSC}MapTransformation") is not None or \
+                    c.find(f"{SSC}BooleanMappingTransformation") is not None or \
+                    c.find(f"{SSC}IntegerMappingTransformation") is not None:
+                self.fail(f"connection {text}: transformations on connections are not supported")
+            for element, connector in ((start, out), (end, into)):
+                if element not in self.interfaces:
+                    self.fail(f"connection {text}: no component {element!r}")
+                if _element_base(connector)[0] not in self.interfaces[element].variables:
+                    self.fail(f"connection {text}: {element} has no variable {connector!r}")
+            self.check_units(text, start, out, end, into)
+            key = (start, _element_base(out)[0], end, _element_base(into)[0])
+            pairs.setdefault(key, []).append((out, into))
+        return [self.whole(key, elements) for key, elements in pairs.items()]
+
+    def check_units(self, text: str, start: str, out: str, end: str, into: str) -> None:
+        units = [self.interfaces[e].variables[_element_base(n)[0]].unit
+                 for e, n in ((start, out), (end, into))]
+        if units[0] and units[1] and units[0] != units[1]:
+            self.fail(f"connection {text}: units differ ({units[0]} -> {units[1]}) and unit "
+                      "conversions are not supported")
+
+    def whole(self, key: tuple[str, str, str, str], elements: list[tuple[str, str]]) -> str:
+        start, out, end, into = key
+        source = self.interfaces[start].variables[out]
+        target = self.interfaces[end].variables[into]
+        text = f"{start}.{out} -> {end}.{into}"
+        expected = list(zip(source.element_names(), target.element_names()))
+        if source.size != target.size or sorted(elements) != sorted(expected):
+            self.fail(f"connection {text}: only whole variables are connected here, element by "
+                      "element in order")
+        return text
+
+    # -- experiment --
+
+    def experiment(self) -> dict:
+        experiment = self.root.find(f"{SSD}DefaultExperiment")
+        found = {}
+        if experiment is None:
+            return found
+        for key, attribute in (("start", "startTime"), ("stop", "stopTime")):
+            if experiment.get(attribute) is not None:
+                found[key] = self.number(experiment.get(attribute), attribute)
+        fixed = experiment.find(f".//{OSP}FixedStepAlgorithm")
+        if fixed is not None and fixed.get("baseStepSize"):
+            found["step"] = self.number(fixed.get("baseStepSize"), "baseStepSize")
+            found["algorithm"] = {"name": "jacobi"}
+        return found
+
+    def number(self, text: str, what: str) -> float:
+        try:
+            return float(text)
+        except ValueError:
+            self.fail(f"DefaultExperiment: {what} {text!r} is not a number")
