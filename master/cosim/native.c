@@ -104,7 +104,7 @@ static bool follow(int n0, int n1, const double *A1, const double *G, const doub
  * step, dF = -h K G v - W G y (implicit Euler: taken at the end of the step), joins them:
  *   (diag(A_0, A_1) + G^T W G) y = (b_0, b_1) - h G^T K G v.
  * Side 0 finishes its step with y_0 and its part of G^T dF and reports the accelerations it took:
- * its own constraints (the human's joint limits) may have changed them. Side 1 then follows those
+ * its own constraints (joint limits) may have changed them. Side 1 then follows those
  * (its row block solved again for them, so that the spring between the two is the one side 0
  * moved against) and finishes. Returns 1, 0 (a side failed) or -1 (a system is singular). */
 static int joint_step(const Loop *loop, State *s, const Joint *j, double t, double h) {

@@ -47,7 +47,7 @@ class Result:
         return self.status == "completed"
 
     def vector(self, name: str) -> np.ndarray:
-        """The recorded columns of one variable as an array (rows x elements), e.g. 'human.q_H'."""
+        """The recorded columns of one variable as an array (rows x elements), e.g. 'mass.x'."""
         columns = [c for c in self.frame.columns if c == name or c.startswith(name + "[")]
         if not columns:
             raise KeyError(f"no recorded variable {name!r}")

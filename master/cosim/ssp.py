@@ -6,7 +6,7 @@ connection per scalar element. The default experiment carries the start and stop
 Open Simulation Platform annotation, a fixed-step algorithm with the scenario's step, so libcosim
 runs the system as this master's ``jacobi`` algorithm does.
 
-Initial copies (the exoskeleton's handle pose taken from the human's hand) have no SSP equivalent:
+Initial copies (a value one FMU takes from another's output at the start) have no SSP equivalent:
 the exporter evaluates them once, as the master's initialization does, and writes the copied values
 as parameter values. Table inputs, power bonds and recording settings are master features and are
 not part of an SSP; a scenario with table inputs is refused.

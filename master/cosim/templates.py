@@ -6,20 +6,16 @@ monolithic run integrates as one. Entries that name an FMU the scenario does not
 so one template serves every subset of its FMUs (a scenario without one of them simply loses its
 links). Without ``system:`` nothing is implied: instance names carry no meaning to the engine.
 
-The engine defines no template; an application hands its own to :func:`master.cosim.binding.bind`
-(the paper's is :data:`master.paper.topology.PAPER`).
+The engine defines no template; an application hands its own to :func:`master.cosim.binding.bind`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import Any
 
 from master.cosim.scenario import Connection, InitialCopySpec, JointSpec, PowerBondSpec
-
-if TYPE_CHECKING:
-    from master.cosim.binding import System
 
 
 def fmu_of(text: str) -> str:
@@ -38,7 +34,8 @@ class Template:
     initialization  values copied in initialization mode
     order           a ranking of FMU names for the Gauss-Seidel order derived from the connections
     joint           the pair and law of a monolithic run
-    check           a further check of the bound system; returns a one-line problem, or None
+    check           a further check of the bound system (a :class:`master.cosim.binding.System`);
+                    returns a one-line problem, or None
     ==============  ===================================================================================
     """
 
@@ -48,7 +45,7 @@ class Template:
     initialization: tuple[InitialCopySpec, ...] = ()
     order: tuple[str, ...] = ()
     joint: JointSpec = field(default_factory=JointSpec)
-    check: Callable[["System"], str | None] | None = None
+    check: Callable[[Any], str | None] | None = None
 
     def connections_among(self, fmus: set[str]) -> list[Connection]:
         """The template's connections between FMUs that are all in ``fmus``."""

@@ -18,6 +18,7 @@ from xml.sax.saxutils import quoteattr
 
 import yaml
 from master.errors import UsageError
+from master.fmu import structured_names
 
 TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration")
 CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local")
@@ -54,10 +55,7 @@ class Variable:
 
     def element_names(self) -> list[str]:
         """FMI structured names of the scalar elements, row-major, indices from 1."""
-        if not self.shape:
-            return [self.name]
-        ranges = [range(1, n + 1) for n in self.shape]
-        return [f"{self.name}[{','.join(map(str, idx))}]" for idx in itertools.product(*ranges)]
+        return structured_names.element_names(self.name, self.shape)
 
 
 @dataclass

@@ -1,23 +1,25 @@
-"""One FMU instance in a co-simulation: FMPy's FMU2Slave called through its raw FMI functions.
+"""One FMU instance in a co-simulation: FMPy's FMU2Slave, and its raw FMI functions for the run loop.
 
 FMPy's convenience methods build ctypes arrays on every call; in the run loop the master instead
-calls the FMI functions with value-reference arrays and value buffers made once (:class:`RealPort`).
+calls the FMI functions with value-reference arrays and value buffers made once (:class:`RealPort`),
+through its own handle of the FMU's shared library (:class:`_Library`).
 Every call's status is checked; a failing call raises :class:`FmuError` with the FMU's last logged
 error message, so the master can say which FMU failed, when and why.
 """
 
 from __future__ import annotations
 
+import ctypes
 import logging
 import os
 import shutil
 import tempfile
-from ctypes import POINTER, addressof, byref, c_double, c_int, c_uint, c_void_p, cast
+from ctypes import POINTER, addressof, byref, c_double, c_int, c_size_t, c_uint, c_void_p, cast
 from pathlib import Path
 
+import fmpy
 import numpy as np
-from fmpy import extract
-from fmpy.fmi1 import free, calloc
+from fmpy import calloc, extract, free
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2FMUstate, fmi2False,
                        fmi2True)
@@ -64,6 +66,38 @@ class MessageLog:
             log.debug("%s: %s", name, text)
 
 
+class _Library:
+    """The FMU's shared library opened once more, for raw FMI calls with buffers made once.
+
+    The operating system shares the loaded library with FMPy's handle; :meth:`close` releases this
+    one after FMPy has released its own.
+    """
+
+    _VALUES = [c_void_p, POINTER(c_uint), c_size_t, c_void_p]  # component, vrs, count, values
+    SIGNATURES = {
+        "fmi2GetReal": _VALUES, "fmi2SetReal": _VALUES, "fmi2GetInteger": _VALUES,
+        "fmi2GetBoolean": _VALUES, "fmi2DoStep": [c_void_p, c_double, c_double, c_int],
+        "fmi2GetFMUstate": [c_void_p, POINTER(c_void_p)], "fmi2SetFMUstate": [c_void_p, c_void_p],
+        "fmi2FreeFMUstate": [c_void_p, POINTER(c_void_p)], "fmi2Terminate": [c_void_p],
+    }
+
+    def __init__(self, folder: Path, model_identifier: str):
+        path = folder / "binaries" / fmpy.platform / (model_identifier + fmpy.sharedLibraryExtension)
+        self.dll = ctypes.CDLL(str(path))
+        self.functions = {}
+        for name, argtypes in self.SIGNATURES.items():
+            function = getattr(self.dll, name)
+            function.argtypes, function.restype = argtypes, c_int
+            self.functions[name] = function
+
+    def optional(self, name: str):
+        """A function the FMU may not export (None if it does not)."""
+        return getattr(self.dll, name, None)
+
+    def close(self) -> None:
+        fmpy.freeLibrary(self.dll._handle)
+
+
 class Instance:
     """An instantiated FMU, extracted to its own folder (so two instances share no library)."""
 
@@ -83,7 +117,8 @@ class Instance:
             os.chdir(cwd)  # FMPy leaves the library's folder as working directory when it fails
             shutil.rmtree(self._folder, ignore_errors=True)
             raise FmuError(name, "loading the FMU", 3, str(error)) from None
-        f = self.slave._functions  # FMPy's ctypes functions with their argtypes set
+        self.library = _Library(self._folder, md.coSimulation.modelIdentifier)
+        f = self.library.functions
         self._get_real, self._set_real = f["fmi2GetReal"], f["fmi2SetReal"]
         self._do_step = f["fmi2DoStep"]
         self._get_state, self._set_state = f["fmi2GetFMUstate"], f["fmi2SetFMUstate"]
@@ -117,14 +152,16 @@ class Instance:
         """Terminate and free the instance and remove its folder; safe to call twice."""
         if self.component is not None:
             if self._state:
-                self.slave._functions["fmi2FreeFMUstate"](self.component, byref(self._state))
+                self.library.functions["fmi2FreeFMUstate"](self.component, byref(self._state))
             if self._stepping:
-                self.slave._functions["fmi2Terminate"](self.component)
+                self.library.functions["fmi2Terminate"](self.component)
                 self._stepping = False
-            self.slave.freeInstance()  # also unloads the library
+            self.slave.freeInstance()  # also unloads FMPy's handle of the library
             self.component = None
         elif self.slave is not None:
             self.slave.freeLibrary()
+        if self.slave is not None:
+            self.library.close()
         self.slave = None
         shutil.rmtree(self._folder, ignore_errors=True)
 
@@ -176,14 +213,12 @@ class Instance:
         """Component, exocosimJointSystem, exocosimJointFinish as C addresses and the number of
         coordinates, for the monolithic algorithm (fmu_sources/shared/fmu.h, "Joint steps").
         Raises FmuError if the FMU offers no joint step."""
-        library = self.slave.dll
-        try:
-            system, finish = library.exocosimJointSystem, library.exocosimJointFinish
-            size = library.exocosimJointSize
-        except AttributeError:
+        system, finish = (self.library.optional(f"exocosimJoint{n}") for n in ("System", "Finish"))
+        size = self.library.optional("exocosimJointSize")
+        if system is None or finish is None or size is None:
             raise FmuError(self.name, "exocosimJointSystem", 3,
                            "the FMU offers no joint step (it is not built with joint_step: "
-                           "true), so the monolithic algorithm cannot integrate it") from None
+                           "true), so the monolithic algorithm cannot integrate it")
         size.argtypes, size.restype = [c_void_p], c_int
         return (self.component, cast(system, c_void_p).value, cast(finish, c_void_p).value,
                 size(self.component))
@@ -218,7 +253,7 @@ class IntegerPort:
     def __init__(self, instance: Instance, variable: Variable):
         self.instance = instance
         self.call = "fmi2GetBoolean" if variable.type == "Boolean" else "fmi2GetInteger"
-        self._get = instance.slave._functions[self.call]
+        self._get = instance.library.functions[self.call]
         self._vrs = (c_uint * variable.size)(*variable.vrs)
         self._values = (c_int * variable.size)()
 

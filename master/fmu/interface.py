@@ -8,7 +8,6 @@ modelDescription.xml with FMPy and groups its scalars accordingly.
 from __future__ import annotations
 
 import hashlib
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,8 +15,7 @@ import numpy as np
 from fmpy import read_model_description
 from fmpy.model_description import ModelDescription
 from master.errors import UsageError
-
-_ELEMENT = re.compile(r"^(?P<base>[^\[\]]+)\[(?P<index>\d+(?:,\d+)*)\]$")
+from master.fmu import structured_names
 
 
 class InterfaceError(UsageError):
@@ -46,9 +44,7 @@ class Variable:
 
     def element_names(self) -> list[str]:
         """Names of the elements as in the FMU (and as result columns get them)."""
-        if not self.shape:
-            return [self.name]
-        return [f"{self.name}[{','.join(str(i + 1) for i in idx)}]" for idx in np.ndindex(*self.shape)]
+        return structured_names.element_names(self.name, self.shape)
 
     def shape_text(self) -> str:
         return "scalar" if not self.shape else "x".join(map(str, self.shape))
@@ -99,9 +95,7 @@ def _group(md: ModelDescription, path: Path) -> dict[str, Variable]:
     depends = {u.variable.name: u.dependencies for u in md.outputs}
     groups: dict[str, list[tuple[tuple[int, ...], object]]] = {}
     for sv in md.modelVariables:
-        match = _ELEMENT.match(sv.name)
-        base, index = (match["base"], tuple(int(i) for i in match["index"].split(","))) if match \
-            else (sv.name, ())
+        base, index = structured_names.split(sv.name)
         groups.setdefault(base, []).append((index, sv))
     variables = {}
     for base, elements in groups.items():

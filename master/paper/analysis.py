@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from master.cosim import results
+from master.cosim import results, tables
 from master.paper.demonstration import DEMO_FILE
 from master.errors import UsageError
 
@@ -101,9 +101,9 @@ def table(path: Path, base: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def table_at(path: Path, base: str, times: np.ndarray) -> np.ndarray:
-    """Columns ``base[1..n]`` of a CSV table, linearly interpolated at ``times``."""
+    """Columns ``base[1..n]`` of a CSV table at ``times``, interpolated as the master feeds it."""
     t, values = table(path, base)
-    return np.column_stack([np.interp(times, t, column) for column in values.T])
+    return tables.interpolate(t, values, np.asarray(times, dtype=float))
 
 
 def demonstration_file(run: Run) -> Path:
