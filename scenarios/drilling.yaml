@@ -15,9 +15,8 @@ fmus:
   process: process
   exoskeleton: exoskeleton
 parameters:
-  # 0.25 ms keeps the hand within 0.9 mm of the monolithic reference (drilling_monolithic.yaml;
-  # exoskeleton at 1 ms: 1.0 mm);
-  # total effort 48.14 / 48.04 / 48.01 / 47.99 s at 1 / 0.5 / 0.25 / 0.125 ms (docs/exoskeleton.md).
+  # The exoskeleton integrates the coupling spring in internal steps of 0.25 ms: docs/performance.md
+  # gives the deviation from the monolithic reference against this step (python benchmarks/run.py).
   exoskeleton: {mode: gravity_compensation, internal_step: 0.00025}
 stop: 10.0
 step: 1.0e-3

@@ -2,8 +2,8 @@
 # process wrench, but the human and the exoskeleton are integrated as one system. Each step is one
 # linearly implicit Euler step of all 18 coordinates together, with the coupling spring taken at the
 # end of the step (no exchange lag between them); the coupling and process FMUs are evaluated every
-# step. At 16 times the paper scenario's step, the run is within about 0.07 mm (hand) of its own
-# limit, so it measures the co-simulation's error (docs/performance.md, "Monolithic reference").
+# step. Its step is a sixteenth of the paper scenario's, so that its own discretization error is
+# small against the co-simulation's (docs/performance.md, "Monolithic reference", measures both).
 extends: drilling.yaml
 description: monolithic reference of the drilling scenario (human and exoskeleton as one system)
 step: 6.25e-5

@@ -15,8 +15,7 @@ steps with the joint limits as bounds):
   within the joint limits: x, R the position and orientation of the hand site (H_c), P a diagonal
   posture weight (strong on the shoulder girdle SC/AC so that the clavicle and scapula stay near
   their home posture, weak on the arm), and ρ the distances of the scapula points TS and AI from the
-  thorax ellipsoid (the scapulothoracic gliding plane of the DAS3 model,
-  reference/human_model_facts.md).
+  thorax ellipsoid (the scapulothoracic gliding plane of the DAS3 model).
 
 In both the posture term makes the minimiser unique, so it is a smooth function of the target and does
 not depend on the previous sample, which serves only as the starting guess: the joint trajectory is
