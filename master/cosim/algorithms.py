@@ -34,7 +34,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from master.cosim.network import Network
+from master.cosim.scenario import ScenarioError
 from master.cosim.schedule import JointStep, Op, Schedule
+from master.fmu.instance import FmuError
 
 if TYPE_CHECKING:
     from master.cosim.binding import System
@@ -74,6 +76,12 @@ def monolithic(system: "System", network: Network) -> Schedule:
     """Feed both sides with the outputs of t, read the coupling's law, take the joint step, then
     feed and step every other FMU."""
     spec = system.joint
+    for fmu in spec.sides:
+        try:
+            network.instances[fmu].joint_addresses()
+        except FmuError as error:  # a mistake in the scenario, found only in the FMU's binary
+            raise ScenarioError(f"{system.scenario.source or 'scenario'}: algorithm.joint.sides: "
+                                f"{error.fmu}: {error.message}") from None
     schedule = Schedule()
     schedule.add(Op.TABLES)
     done: set[int] = set()

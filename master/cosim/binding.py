@@ -192,13 +192,10 @@ class _Binder:
             self.fail(f"system {self.template.name}", problem)
 
     def joint(self, record: list[Port]) -> Joint | None:
-        """monolithic: the pair and the law, checked (fixed steps in the native loop, no String
-        recorded)."""
+        """monolithic: the pair and the law, checked (fixed steps, no String recorded)."""
         a = self.scenario.algorithm
         if a.name != "monolithic":
             return None
-        if not a.native:
-            self.fail("algorithm.native", "the monolithic algorithm runs in the native loop only")
         if a.adaptive is not None:
             self.fail("algorithm.adaptive", "the monolithic algorithm takes fixed steps")
         spec = a.joint

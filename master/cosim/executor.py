@@ -17,6 +17,7 @@ import numpy as np
 
 from master.cosim import algorithms
 from master.cosim.binding import System
+from master.cosim.joint_step import JointStepper
 from master.cosim.network import Network
 from master.cosim.recording import Recorder
 from master.cosim.scenario import Scenario
@@ -32,8 +33,9 @@ def steps_total(s: Scenario) -> int:
     return int(math.ceil((s.stop - s.start) / s.step - 1e-9))
 
 
-def execute(schedule: Schedule, network: Network, t: float, h: float) -> None:
-    """Make one step's operations, from t over h."""
+def execute(schedule: Schedule, network: Network, t: float, h: float,
+            joints: dict[int, JointStepper]) -> None:
+    """Make one step's operations, from t over h (``joints``: the joint steps, by operation)."""
     for op in schedule.operations:
         code = op.code
         if code == Op.GET:
@@ -47,8 +49,7 @@ def execute(schedule: Schedule, network: Network, t: float, h: float) -> None:
         elif code == Op.BONDS:
             network.measure_bonds()
         else:
-            raise RunFailure("the joint step of the monolithic algorithm runs in the C executor "
-                             "only (algorithm.native: true)")
+            joints[id(op)].step(t, h)
 
 
 class _Stepper:
@@ -59,11 +60,13 @@ class _Stepper:
         self.schedule = schedule
         self.iterative = None if schedule is not None else algorithms.Iterative(
             a.tolerance, a.abs_tolerance, a.max_iterations, a.relaxation)
+        self.joints = {id(op): JointStepper(network, op.joint)
+                       for op in (schedule.operations if schedule else []) if op.code == Op.JOINT}
 
     def step(self, network: Network, t: float, h: float) -> int:
         if self.iterative is not None:
             return self.iterative.step(network, t, h)
-        execute(self.schedule, network, t, h)
+        execute(self.schedule, network, t, h, self.joints)
         return 1
 
     @property

@@ -8,8 +8,7 @@ test_native.py compares the two). The scenario option ``algorithm.native: false`
 executor instead.
 
 ``native.c`` is compiled on first use with the system's C compiler (``$CC``, default ``cc``) into
-``build/``; without a compiler the Python executor runs, with a warning (a monolithic run, whose
-joint step only this executor makes, fails). The ctypes structures below mirror ``native.h``; their
+``build/``; without a compiler the Python executor runs, with a warning. The ctypes structures below mirror ``native.h``; their
 layout is checked against the compiled library's when it loads.
 """
 
@@ -31,7 +30,6 @@ from master.cosim.binding import System
 from master.cosim.executor import Progress, steps_total
 from master.cosim.network import Network
 from master.cosim.recording import Recorder
-from master.cosim.scenario import ScenarioError
 from master.cosim.schedule import Op, Schedule
 from master.cosim.statistics import Statistics
 from master.errors import RunFailure
@@ -185,14 +183,8 @@ def _compile(path: Path) -> None:
 
 def applies(system: System) -> bool:
     """Whether a run uses the C executor: a fixed-step schedule, no String recorded,
-    ``algorithm.native`` on, and a C compiler at hand. A monolithic run needs it (RunFailure
-    without a compiler)."""
+    ``algorithm.native`` on, and a C compiler at hand."""
     a = system.scenario.algorithm
-    if a.name == "monolithic":
-        if library() is None:
-            raise RunFailure("the monolithic algorithm runs in the C executor, which could not be "
-                             "compiled (no C compiler?)")
-        return True
     return (a.name != "iterative" and a.adaptive is None and a.native
             and all(p.variable.type != "String" for p in system.record) and library() is not None)
 
@@ -265,11 +257,7 @@ class _Plan:
 
     def _joint(self, system: System, joint) -> int:
         network = self.network
-        try:
-            sides = [network.instances[fmu].joint_addresses() for fmu in joint.sides]
-        except FmuError as error:  # a mistake in the scenario, found only in the FMU's binary
-            raise ScenarioError(f"{system.scenario.source or 'scenario'}: algorithm.joint.sides: "
-                                f"{error.fmu}: {error.message}") from None
+        sides = [network.instances[fmu].joint_addresses() for fmu in joint.sides]
         work = np.zeros(library().joint_work_size(sides[0][3], sides[1][3]))
         self.joint_work.append(work)
         self.joints.append(_Joint(

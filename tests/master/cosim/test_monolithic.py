@@ -53,6 +53,17 @@ def test_two_masses_take_backward_euler_steps(write_scenario):
     assert np.abs(reference - exact(1.0)).max() > 1e-3
 
 
+def test_the_python_executor_takes_the_same_joint_steps(write_scenario):
+    """The Python executor's joint step (numpy) and the C executor's (native.c) solve the same
+    systems: the same numbers but for the rounding of two linear solvers."""
+    c, python = (run_two_mass(write_scenario, step=1e-3, algorithm={**monolithic(), "native": n})
+                 for n in (True, False))
+    assert (c.statistics["executor"], python.statistics["executor"]) == ("native", "python")
+    np.testing.assert_allclose(python.frame.to_numpy(), c.frame.to_numpy(), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(final_state(python), backward_euler(1.0, 1e-3), rtol=1e-10,
+                               atol=1e-12)
+
+
 def test_two_masses_converge_with_first_order(write_scenario):
     errors = []
     for h in (2e-3, 1e-3, 5e-4):
@@ -78,8 +89,6 @@ def test_a_fixed_side_holds_still_and_the_other_feels_the_spring(write_scenario)
 
 
 @pytest.mark.parametrize("change, message", [
-    ({"algorithm": {**monolithic(), "native": False}}, "algorithm.native: the monolithic algorithm "
-                                                       "runs in the native loop only"),
     ({"algorithm": monolithic(sides=["a", "c"])}, "algorithm.joint.sides: no FMU 'c'"),
     ({"algorithm": monolithic(sides=["a", "a"])}, "two different FMUs are needed"),
     ({"algorithm": monolithic(stiffness="spring.energy")}, "must be 6 Real values"),
@@ -139,6 +148,14 @@ def test_without_the_spring_each_fmu_steps_as_alone():
         np.testing.assert_allclose(joint.vector(name), alone.vector(name), rtol=0, atol=1e-9,
                                    err_msg=name)
     assert np.ptp(joint.vector("human.q_H"), axis=0).max() > 1e-3  # it moved
+
+
+def test_both_executors_take_the_paper_systems_joint_steps_alike():
+    short = ["stop=0.2", "algorithm.name=monolithic", "record.variables=[human.q_H, human.hand_pose]"]
+    c, python = (drilling([*short, f"algorithm.native={n}"]) for n in ("true", "false"))
+    assert python.statistics["executor"] == "python"
+    hand_mm, joints_deg = deviation(python, c)
+    assert hand_mm < 1e-6 and joints_deg < 1e-6
 
 
 def test_the_exoskeleton_follows_the_hand_into_a_joint_limit():
