@@ -17,6 +17,7 @@ import numpy as np
 
 from master.cosim import algorithms
 from master.cosim.binding import System
+from master.cosim.joint_step import JointStepper
 from master.cosim.network import Network
 from master.cosim.recording import Recorder
 from master.cosim.scenario import Scenario
@@ -34,9 +35,10 @@ def steps_total(s: Scenario) -> int:
 
 
 def execute(schedule: Schedule, network: Network, t: float, h: float,
-            first: int = 0) -> FmuTerminated | None:
-    """Make one step's operations from t over h (from the operation ``first`` on). An FMU that ends
-    the simulation does not stop the step: the others finish it; returns its FmuTerminated."""
+            joints: dict[int, JointStepper], first: int = 0) -> FmuTerminated | None:
+    """Make one step's operations from t over h (from the operation ``first`` on; ``joints``: the
+    joint steps, by operation). An FMU that ends the simulation does not stop the step: the others
+    finish it; returns its FmuTerminated."""
     ended = None
     for op in schedule.operations[first:]:
         code = op.code
@@ -54,9 +56,14 @@ def execute(schedule: Schedule, network: Network, t: float, h: float,
         elif code == Op.BONDS:
             network.measure_bonds()
         else:
-            raise RunFailure("the joint step of the monolithic algorithm runs in the C executor "
-                             "only (algorithm.native: true)")
+            joints[id(op)].step(t, h)
     return ended
+
+
+def joint_steppers(network: Network, schedule: Schedule | None) -> dict[int, JointStepper]:
+    """The joint steps of a schedule, by operation, for :func:`execute`."""
+    return {id(op): JointStepper(network, op.joint)
+            for op in (schedule.operations if schedule else []) if op.code == Op.JOINT}
 
 
 def end_early(recorder: Recorder, stats: Statistics, ended: FmuTerminated, t: float,
@@ -77,11 +84,12 @@ class _Stepper:
         self.ended: FmuTerminated | None = None
         self.iterative = None if schedule is not None else algorithms.Iterative(
             a.tolerance, a.abs_tolerance, a.max_iterations, a.relaxation)
+        self.joints = joint_steppers(network, schedule)
 
     def step(self, network: Network, t: float, h: float) -> int:
         if self.iterative is not None:
             return self.iterative.step(network, t, h)
-        self.ended = execute(self.schedule, network, t, h)
+        self.ended = execute(self.schedule, network, t, h, self.joints)
         return 1
 
     @property

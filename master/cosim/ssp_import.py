@@ -16,20 +16,18 @@ transformation, parameter mappings) is refused with a one-line :class:`SspImport
 
 from __future__ import annotations
 
-import re
 import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
 from master.errors import UsageError
-from master.fmu import interface
+from master.fmu import interface, structured_names
 
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
 SSC = "{http://ssp-standard.org/SSP1/SystemStructureCommon}"
 SSV = "{http://ssp-standard.org/SSP1/SystemStructureParameterValues}"
 OSP = "{http://opensimulationplatform.com/SSP/OSPAnnotations}"
-_ELEMENT = re.compile(r"^(?P<base>[^\[\]]+)\[(?P<index>\d+(?:,\d+)*)\]$")
 
 
 class SspImportError(UsageError):
@@ -77,13 +75,6 @@ def _parse(file: Path, where: Path) -> ET.Element:
         raise SspImportError(f"{where}: {file.name} is not valid XML ({error})") from None
     except OSError as error:
         raise SspImportError(f"{where}: {file.name} cannot be read ({error})") from None
-
-
-def _element_base(name: str) -> tuple[str, tuple[int, ...]]:
-    match = _ELEMENT.match(name)
-    if not match:
-        return name, ()
-    return match["base"], tuple(int(i) for i in match["index"].split(","))
 
 
 class _System:
@@ -202,7 +193,7 @@ class _System:
         variables = self.interfaces[component].variables
         grouped: dict[str, object] = {}
         for element, value in values.items():
-            base, index = _element_base(element)
+            base, index = structured_names.split(element)
             variable = variables.get(base)
             if variable is None or (index and variable.element_names().count(element) == 0):
                 self.fail(f"component {component}: parameter {element}: no such variable")
@@ -241,15 +232,15 @@ class _System:
             for element, connector in ((start, out), (end, into)):
                 if element not in self.interfaces:
                     self.fail(f"connection {text}: no component {element!r}")
-                if _element_base(connector)[0] not in self.interfaces[element].variables:
+                if structured_names.split(connector)[0] not in self.interfaces[element].variables:
                     self.fail(f"connection {text}: {element} has no variable {connector!r}")
             self.check_units(text, start, out, end, into)
-            key = (start, _element_base(out)[0], end, _element_base(into)[0])
+            key = (start, structured_names.split(out)[0], end, structured_names.split(into)[0])
             pairs.setdefault(key, []).append((out, into))
         return [self.whole(key, elements) for key, elements in pairs.items()]
 
     def check_units(self, text: str, start: str, out: str, end: str, into: str) -> None:
-        units = [self.interfaces[e].variables[_element_base(n)[0]].unit
+        units = [self.interfaces[e].variables[structured_names.split(n)[0]].unit
                  for e, n in ((start, out), (end, into))]
         if units[0] and units[1] and units[0] != units[1]:
             self.fail(f"connection {text}: units differ ({units[0]} -> {units[1]}) and unit "

@@ -8,7 +8,6 @@ modelDescription.xml with FMPy and groups its scalars accordingly.
 from __future__ import annotations
 
 import hashlib
-import re
 import zipfile
 from xml.etree import ElementTree
 from dataclasses import dataclass, field
@@ -18,8 +17,7 @@ import numpy as np
 from fmpy import read_model_description
 from fmpy.model_description import ModelDescription
 from master.errors import UsageError
-
-_ELEMENT = re.compile(r"^(?P<base>[^\[\]]+)\[(?P<index>\d+(?:,\d+)*)\]$")
+from master.fmu import structured_names
 
 
 class InterfaceError(UsageError):
@@ -55,9 +53,7 @@ class Variable:
 
     def element_names(self) -> list[str]:
         """Names of the elements as in the FMU (and as result columns get them)."""
-        if not self.shape:
-            return [self.name]
-        return [f"{self.name}[{','.join(str(i + 1) for i in idx)}]" for idx in np.ndindex(*self.shape)]
+        return structured_names.element_names(self.name, self.shape)
 
     def shape_text(self) -> str:
         return "scalar" if not self.shape else "x".join(map(str, self.shape))
@@ -122,11 +118,6 @@ def _fmi_version(path: Path) -> str | None:
         return None
 
 
-def _base(name: str) -> str:
-    match = _ELEMENT.match(name)
-    return match["base"] if match else name
-
-
 def _dependencies(md: ModelDescription, names: list[str]) -> list[str] | None:
     """The inputs (base names) the elements ``names`` of an output depend on directly; None if an
     element declares no dependencies (FMI 2.0: it may depend on every input)."""
@@ -136,16 +127,14 @@ def _dependencies(md: ModelDescription, names: list[str]) -> list[str] | None:
         depends = declared.get(name)
         if depends is None:
             return None
-        found.update((_base(v.name), None) for v in depends if v.causality == "input")
+        found.update((structured_names.split(v.name)[0], None) for v in depends if v.causality == "input")
     return list(found)
 
 
 def _group(md: ModelDescription, path: Path) -> dict[str, Variable]:
     groups: dict[str, list[tuple[tuple[int, ...], object]]] = {}
     for sv in md.modelVariables:
-        match = _ELEMENT.match(sv.name)
-        base, index = (match["base"], tuple(int(i) for i in match["index"].split(","))) if match \
-            else (sv.name, ())
+        base, index = structured_names.split(sv.name)
         groups.setdefault(base, []).append((index, sv))
     variables = {}
     for base, elements in groups.items():
