@@ -20,11 +20,11 @@ from master.cosim.binding import System
 from master.cosim.joint_step import JointStepper
 from master.cosim.network import Network
 from master.cosim.recording import Recorder
-from master.cosim.scenario import Scenario
+from master.cosim.scenario import Adaptive, Scenario
 from master.cosim.schedule import Op, Schedule
 from master.cosim.statistics import Statistics
 from master.errors import RunFailure
-from master.fmu.instance import FmuTerminated
+from master.fmu.instance import FmuError, FmuTerminated
 
 Progress = Callable[[float], None]
 
@@ -97,6 +97,34 @@ class _Stepper:
         return self.iterative.unconverged_steps if self.iterative else 0
 
 
+class _Retry:
+    """Adaptive steps: a step an FMU refuses (fmi2Discard, the simulation not ended) is taken again
+    from t with half the step, down to ``min_step``, with every FMU's state and the inputs of t
+    restored. Without adaptive steps, or where an FMU cannot restore its state, Discard fails."""
+
+    def __init__(self, network: Network, options: Adaptive | None):
+        self.network = network
+        self.min_step = options.min_step if options is not None else math.inf
+        self.enabled = options is not None and all(
+            i.interface.model_description.coSimulation.canGetAndSetFMUstate
+            for i in network.instances.values())
+        self.inputs = network.inputs.copy()
+
+    def save(self) -> None:
+        if self.enabled:
+            self.network.save_states()
+            self.inputs[:] = self.network.inputs
+
+    def smaller(self, error: FmuError, h: float) -> float:
+        """The step to retry with, after restoring t; raises ``error`` where there is none."""
+        if not self.enabled or error.status != 2 or h <= self.min_step * (1 + 1e-12):
+            raise error
+        self.network.restore_states()
+        self.network.inputs[:] = self.inputs
+        self.network.deliver_all()
+        return max(h / 2, self.min_step)
+
+
 def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
         schedule: Schedule | None, progress: Progress | None) -> str:
     """Step from start to stop; ``schedule`` is None for the iterative algorithm. Returns a note
@@ -112,9 +140,16 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
     recorder.record(t, 0.0, 0, 0.0)
     next_record = s.start + interval
     last_report = time.perf_counter()
+    retry = _Retry(network, s.algorithm.adaptive)
     while (k < total) if controller is None else (t < s.stop - tiny):
         h_k = min(h, s.stop - t)
-        iterations = stepper.step(network, t, h_k)
+        retry.save()
+        try:
+            iterations = stepper.step(network, t, h_k)
+        except FmuError as error:
+            h = retry.smaller(error, h_k)
+            stats.rollbacks += 1
+            continue
         if stepper.ended is not None:
             stats.unconverged_steps = stepper.unconverged_steps
             return end_early(recorder, stats, stepper.ended, t, h_k)

@@ -18,13 +18,14 @@
     <ScalarVariable name="label" valueReference="6" causality="parameter" variability="fixed" description="a name"><String start="stair"/></ScalarVariable>
     <ScalarVariable name="stop_time" valueReference="7" causality="parameter" variability="fixed" description="the FMU ends the simulation here (negative: never)"><Real start="-1"/></ScalarVariable>
     <ScalarVariable name="jump" valueReference="8" causality="parameter" variability="fixed" description="added to x on leaving initialization"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="max_step" valueReference="10" causality="parameter" variability="fixed" description="longer steps are refused with Discard (0: none)"><Real start="0"/></ScalarVariable>
     <ScalarVariable name="label_length" valueReference="9" causality="output" variability="discrete" description="characters in label"><Integer/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
       <Unknown index="2"/>
       <Unknown index="3"/>
-      <Unknown index="10"/>
+      <Unknown index="11"/>
     </Outputs>
   </ModelStructure>
 </fmiModelDescription>

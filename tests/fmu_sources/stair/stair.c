@@ -4,18 +4,20 @@
  *
  *   x' = rate (mode up) or -rate (mode down), integrated exactly; y = u + x (direct feedthrough)
  *   fmi2ExitInitializationMode adds jump to x; a step past stop_time (>= 0) ends at stop_time with
- *   fmi2Discard and fmi2Terminated true; label_length is the length of the String label.
+ *   fmi2Discard and fmi2Terminated true; a step longer than max_step (> 0) is refused with
+ *   fmi2Discard (the state unchanged); label_length is the length of the String label.
  */
 #include <stdlib.h>
 #include <string.h>
 
 #include "fmi2Functions.h"
 
-enum { VR_U, VR_Y, VR_X, VR_RATE, VR_X0, VR_MODE, VR_LABEL, VR_STOP, VR_JUMP, VR_LENGTH };
+enum { VR_U, VR_Y, VR_X, VR_RATE, VR_X0, VR_MODE, VR_LABEL, VR_STOP, VR_JUMP, VR_LENGTH,
+       VR_MAX_STEP };
 enum { MODE_UP = 1, MODE_DOWN = 2 };
 
 typedef struct {
-    double u, x, rate, x0, stop_time, jump, time;
+    double u, x, rate, x0, stop_time, jump, max_step, time;
     int mode, terminated;
     char label[64];
 } State;
@@ -83,6 +85,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
         case VR_X0: v[i] = s->x0; break;
         case VR_STOP: v[i] = s->stop_time; break;
         case VR_JUMP: v[i] = s->jump; break;
+        case VR_MAX_STEP: v[i] = s->max_step; break;
         default: return fmi2Error;
         }
     }
@@ -98,6 +101,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
         case VR_X0: s->x0 = v[i]; break;
         case VR_STOP: s->stop_time = v[i]; break;
         case VR_JUMP: s->jump = v[i]; break;
+        case VR_MAX_STEP: s->max_step = v[i]; break;
         default: return fmi2Error;
         }
     }
@@ -197,6 +201,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_pr
     State *s = &((Stair *)c)->state;
     double end = t + h, rate = s->mode == MODE_UP ? s->rate : -s->rate;
     if (s->terminated) return fmi2Error;
+    if (s->max_step > 0.0 && h > s->max_step * (1 + 1e-12)) return fmi2Discard;
     if (s->stop_time >= 0.0 && end > s->stop_time) {
         s->x += rate * (s->stop_time - t);
         s->time = s->stop_time;

@@ -160,3 +160,21 @@ def test_every_step_is_the_same_in_libcosim_including_the_jump_at_initialization
     held = (ours["b.y"] - ours["b.x"]).to_numpy()[:-1]  # b.u over each step
     np.testing.assert_allclose(theirs[:, 3], held + ours["b.x"].to_numpy()[1:], rtol=0, atol=1e-14)
     assert ours["a.x"].iloc[0] == 1.5  # the jump is in both masters' first step
+
+
+def test_adaptive_steps_retry_a_refused_step_smaller_and_others_fail(write_scenario, stair_fmu):
+    """b refuses steps over 4 ms: the adaptive run halves 10 ms twice (state and inputs of t
+    restored, so the ramps stay exact); a fixed-step run stops as a failure."""
+    data = ramp_pair(stair_fmu, algorithm={"name": "jacobi", "adaptive": {
+        "min_step": 1e-3, "max_step": 1e-2}})
+    data["parameters"]["b"]["max_step"] = 0.004
+    result = simulation.run(bind(write_scenario, data))
+    assert result.completed, result.message
+    assert result.statistics["rollbacks"] == 2 and result.statistics["step_max"] == 0.0025
+    t = result.frame["time"].to_numpy()
+    assert t[-1] == pytest.approx(0.05)
+    np.testing.assert_allclose(result.frame["b.y"], 1.5 - t, rtol=0, atol=1e-14)
+    data["algorithm"] = {"name": "jacobi"}
+    failed = simulation.run(bind(write_scenario, data))
+    assert failed.status == "failed" and failed.message.startswith(
+        "b: fmi2DoStep(t=0, h=0.01) returned Discard")
