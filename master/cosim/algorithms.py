@@ -55,8 +55,9 @@ def jacobi(system: "System", network: Network) -> Schedule:
         for port in network.fetch_ports(fmu):
             schedule.add(Op.GET, port=port)
     schedule.add(Op.TABLES, at_end=True)
-    for port in network.deliver.values():
-        schedule.add(Op.SET, port=port)
+    for fmu in network.names:
+        for port in network.deliver_ports(fmu):
+            schedule.add(Op.SET, port=port)
     return schedule
 
 
@@ -84,7 +85,7 @@ def monolithic(system: "System", network: Network) -> Schedule:
                                 f"{error.fmu}: {error.message}") from None
     schedule = Schedule()
     schedule.add(Op.TABLES)
-    done: set[int] = set()
+    done: set = set()
     for fmu in spec.sides:
         schedule.feed(network, fmu, done)
     law = tuple(network.instances[p.fmu].real_port(p.variable.vrs, np.zeros(p.variable.size))

@@ -324,9 +324,13 @@ class _Binder:
 
     def check_wire(self, wire: Wire, place: str) -> None:
         s, t = wire.source.variable, wire.target.variable
-        if s.type != "Real" or t.type != "Real":
-            self.fail(place, f"only Real variables are connected ({wire.source} is {s.type}, "
-                             f"{wire.target} is {t.type})")
+        # As SSP states it: a connection joins variables of one type (a conversion, say Integer to
+        # Real, needs a transformation, which this master has not); Enumerations of the same items.
+        if s.type != t.type:
+            self.fail(place, f"types differ: {wire.source} is {s.type}, {wire.target} is {t.type}")
+        if s.items != t.items:
+            self.fail(place, f"{wire.source} and {wire.target} are Enumerations of different items "
+                             f"({', '.join(s.items)} / {', '.join(t.items)})")
         if s.shape != t.shape:
             self.fail(place, f"shapes differ: {wire.source} is {s.shape_text()}, "
                              f"{wire.target} is {t.shape_text()}")

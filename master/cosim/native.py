@@ -183,11 +183,13 @@ def _compile(path: Path) -> None:
 
 
 def applies(system: System) -> bool:
-    """Whether a run uses the C executor: a fixed-step schedule, no String recorded,
-    ``algorithm.native`` on, and a C compiler at hand."""
+    """Whether a run uses the C executor: a fixed-step schedule, no String recorded, only Real
+    connections, ``algorithm.native`` on, and a C compiler at hand."""
     a = system.scenario.algorithm
     return (a.name != "iterative" and a.adaptive is None and a.native
-            and all(p.variable.type != "String" for p in system.record) and library() is not None)
+            and all(p.variable.type != "String" for p in system.record)
+            and all(w.target.variable.type == "Real" for w in system.wires)
+            and library() is not None)
 
 
 # ---- one run ----------------------------------------------------------------------------------

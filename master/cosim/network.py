@@ -39,6 +39,25 @@ class TableFeed:
                                             self.table.interpolation == "hold")
 
 
+class ValuePort:
+    """A connection of an Integer, Boolean, String or Enumeration variable: :meth:`get` reads its
+    source output into :attr:`value`, :meth:`set` writes that to its target input. Schedules use it
+    like a :class:`~master.fmu.instance.RealPort` (GET, SET); only the Python executor makes these
+    calls (the C executor declines systems with such connections)."""
+
+    def __init__(self, wire: Wire, instances: dict[str, Instance]):
+        self.wire = wire
+        self.source = instances[wire.source.fmu]
+        self.target = instances[wire.target.fmu]
+        self.value = wire.target.variable.start
+
+    def get(self) -> None:
+        self.value = self.source.get_values(self.wire.source.variable)
+
+    def set(self) -> None:
+        self.target.set_values(self.wire.target.variable, self.value)
+
+
 class BondMeter:
     """Reads the two sides of one power bond: P_coupling = F_out · v_held, P_side = F_held · v_out."""
 
@@ -88,6 +107,10 @@ class Network:
                 offset = where.stop
             vrs = [vr for e in entries for vr in e.target.variable.vrs]
             self.deliver[fmu] = instances[fmu].real_port(vrs, self.inputs[begin:offset])
+        self.values: dict[str, list[ValuePort]] = {n: [] for n in self.names}
+        for wire in system.wires:
+            if wire.target.variable.type != "Real":
+                self.values[wire.target.fmu].append(ValuePort(wire, instances))
         self.bonds = [BondMeter(b, self) for b in system.bonds]
         self.bond_residual = [0.0] * len(self.bonds)   # W, coupling side minus receiving side
         self.bond_exchanged = [0.0] * len(self.bonds)  # W, as the coupling computed it
@@ -98,7 +121,8 @@ class Network:
         """Fed inputs per target FMU (connections, then tables), FMUs in scenario order."""
         layout: dict[str, list] = {n: [] for n in system.interfaces}
         for wire in system.wires:
-            layout[wire.target.fmu].append(wire)
+            if wire.target.variable.type == "Real":
+                layout[wire.target.fmu].append(wire)
         for table in system.tables:
             layout[table.target.fmu].append(table)
         return {fmu: entries for fmu, entries in layout.items() if entries}
@@ -111,18 +135,24 @@ class Network:
         needed: set[str] = set()
 
         def need(target: str) -> None:
-            for feed in self.feeds[target]:
-                source = feed.wire.source.fmu
-                if source in self.system.feedthrough and source not in needed:
+            for wire in self.system.wires:
+                source = wire.source.fmu
+                if wire.target.fmu == target and source in self.system.feedthrough \
+                        and source not in needed:
                     needed.add(source)
                     need(source)
 
         need(fmu)
         return [n for n in self.system.exchange_order if n in needed] + [fmu]
 
-    def fetch_ports(self, fmu: str) -> list[RealPort]:
+    def fetch_ports(self, fmu: str) -> list[RealPort | ValuePort]:
         """The reads of the connections into ``fmu``."""
-        return [feed.fetch for feed in self.feeds[fmu]]
+        return [feed.fetch for feed in self.feeds[fmu]] + self.values[fmu]
+
+    def deliver_ports(self, fmu: str) -> list[RealPort | ValuePort]:
+        """The writes that send ``fmu`` its fed inputs: every Real one in one call, each other
+        connection in its own."""
+        return ([self.deliver[fmu]] if fmu in self.deliver else []) + self.values[fmu]
 
     # -- exchanging outside a schedule (initialization, iteration) --
 
@@ -131,12 +161,13 @@ class Network:
         for fmu in self.system.exchange_order:
             for port in self.fetch_ports(fmu):
                 port.get()
-            if fmu in self.deliver:
-                self.deliver[fmu].set()
+            for port in self.deliver_ports(fmu):
+                port.set()
 
     def deliver_all(self) -> None:
-        for port in self.deliver.values():
-            port.set()
+        for fmu in self.names:
+            for port in self.deliver_ports(fmu):
+                port.set()
 
     def apply_tables(self, t: float) -> None:
         for feed in self.tables:

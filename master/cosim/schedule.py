@@ -68,19 +68,18 @@ class Schedule:
     def add(self, code: Op, **what) -> None:
         self.operations.append(Operation(code, **what))
 
-    def feed(self, network: Network, fmu: str, done: set[int] | None = None) -> None:
+    def feed(self, network: Network, fmu: str, done: set[tuple[Op, int]] | None = None) -> None:
         """Bring ``fmu``'s inputs up to date: read its connections (feedthrough sources fed and
         read first) and send them. With ``done``, calls already made in this step are left out."""
         for target in network.feed_plan(fmu):
-            ports = network.fetch_ports(target)
-            if target in network.deliver:
-                ports = [*ports, network.deliver[target]]
-            for port in ports:
+            calls = [(Op.GET, port) for port in network.fetch_ports(target)] + \
+                    [(Op.SET, port) for port in network.deliver_ports(target)]
+            for code, port in calls:
                 if done is not None:
-                    if id(port) in done:
+                    if (code, id(port)) in done:
                         continue
-                    done.add(id(port))
-                self.add(Op.SET if port is network.deliver.get(target) else Op.GET, port=port)
+                    done.add((code, id(port)))
+                self.add(code, port=port)
 
     def step(self, fmu: str) -> None:
         self.add(Op.STEP, fmu=fmu)

@@ -98,9 +98,9 @@ def system_structure(system: System, sources: dict[str, str], settings: list[Set
                                   type="application/x-fmu-sharedlibrary")
         if connectors[name]:
             block = ET.SubElement(component, _q("ssd:Connectors"))
-            for connector, kind in connectors[name].items():
+            for connector, (kind, kind_of_value) in connectors[name].items():
                 c = ET.SubElement(block, _q("ssd:Connector"), name=connector, kind=kind)
-                ET.SubElement(c, _q("ssc:Real"))
+                ET.SubElement(c, _q(f"ssc:{SSV_TYPE[kind_of_value]}"))
         own = [st for st in settings if st.port.fmu == name]
         if own:
             _parameter_binding(component, own)
@@ -119,15 +119,18 @@ def system_structure(system: System, sources: dict[str, str], settings: list[Set
     return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
 
 
-def _connectors(system: System, links: list[tuple[str, list[str], Port]]) -> dict[str, dict[str, str]]:
-    """Every component's connected elements and their kind; ``links`` as (source component, its
-    output elements, target port)."""
-    connectors: dict[str, dict[str, str]] = {name: {} for name in system.interfaces}
+def _connectors(system: System, links: list[tuple[str, list[str], Port]]
+                ) -> dict[str, dict[str, tuple[str, str]]]:
+    """Every component's connected elements with their kind and type; ``links`` as (source
+    component, its output elements, target port). An Enumeration's connector is an Integer (its
+    item values), as its parameter values are."""
+    connectors: dict[str, dict[str, tuple[str, str]]] = {name: {} for name in system.interfaces}
     for source, outputs, target in links:
+        kind_of_value = target.variable.type
         for element in outputs:
-            connectors.setdefault(source, {})[element] = "output"
+            connectors.setdefault(source, {})[element] = ("output", kind_of_value)
         for element in target.variable.element_names():
-            connectors[target.fmu][element] = "input"
+            connectors[target.fmu][element] = ("input", kind_of_value)
     return connectors
 
 

@@ -201,9 +201,12 @@ class Instance:
                   "Enumeration": self.slave.getInteger, "Boolean": self.slave.getBoolean,
                   "String": self.slave.getString}[variable.type]
         try:
-            return getter(variable.vrs)
+            values = getter(variable.vrs)
         except Exception:
             raise FmuError(self.name, f"getting {variable.name}", 3, self.last_error()) from None
+        if variable.type == "String":  # FMPy returns the C strings' bytes
+            return [v.decode(errors="replace") if v is not None else "" for v in values]
+        return values
 
     def real_port(self, vrs: list[int], buffer: np.ndarray) -> "RealPort":
         """Fast get/set of Real value references into/from ``buffer`` (float64, len(vrs))."""

@@ -20,12 +20,26 @@
     <ScalarVariable name="jump" valueReference="8" causality="parameter" variability="fixed" description="added to x on leaving initialization"><Real start="0"/></ScalarVariable>
     <ScalarVariable name="max_step" valueReference="10" causality="parameter" variability="fixed" description="longer steps are refused with Discard (0: none)"><Real start="0"/></ScalarVariable>
     <ScalarVariable name="label_length" valueReference="9" causality="output" variability="discrete" description="characters in label"><Integer/></ScalarVariable>
+    <ScalarVariable name="n_in" valueReference="11" causality="input" variability="discrete"><Integer start="0"/></ScalarVariable>
+    <ScalarVariable name="rising_in" valueReference="12" causality="input" variability="discrete"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="text_in" valueReference="13" causality="input" variability="discrete"><String start=""/></ScalarVariable>
+    <ScalarVariable name="direction_in" valueReference="14" causality="input" variability="discrete"><Enumeration declaredType="Direction" start="1"/></ScalarVariable>
+    <ScalarVariable name="n" valueReference="15" causality="output" variability="discrete" description="steps taken"><Integer/></ScalarVariable>
+    <ScalarVariable name="rising" valueReference="16" causality="output" variability="discrete" description="mode is up"><Boolean/></ScalarVariable>
+    <ScalarVariable name="text" valueReference="17" causality="output" variability="discrete" description="the label"><String/></ScalarVariable>
+    <ScalarVariable name="direction" valueReference="18" causality="output" variability="discrete" description="the mode"><Enumeration declaredType="Direction"/></ScalarVariable>
+    <ScalarVariable name="echo" valueReference="19" causality="output" variability="continuous" description="n_in + 10 rising_in + 100 length(text_in) + 1000 direction_in"><Real/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
       <Unknown index="2"/>
       <Unknown index="3"/>
       <Unknown index="11"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
     </Outputs>
   </ModelStructure>
 </fmiModelDescription>

@@ -6,6 +6,10 @@
  *   fmi2ExitInitializationMode adds jump to x; a step past stop_time (>= 0) ends at stop_time with
  *   fmi2Discard and fmi2Terminated true; a step longer than max_step (> 0) is refused with
  *   fmi2Discard (the state unchanged); label_length is the length of the String label.
+ * Signals of every other FMI type: outputs n (steps taken, Integer), rising (mode up, Boolean), text
+ * (the label, String), direction (the mode, Enumeration); inputs n_in, rising_in, text_in and
+ * direction_in, which the Real output echo = n_in + 10 rising_in + 100 length(text_in)
+ * + 1000 direction_in shows.
  */
 #include <stdlib.h>
 #include <string.h>
@@ -13,13 +17,14 @@
 #include "fmi2Functions.h"
 
 enum { VR_U, VR_Y, VR_X, VR_RATE, VR_X0, VR_MODE, VR_LABEL, VR_STOP, VR_JUMP, VR_LENGTH,
-       VR_MAX_STEP };
+       VR_MAX_STEP, VR_N_IN, VR_RISING_IN, VR_TEXT_IN, VR_DIRECTION_IN, VR_N, VR_RISING, VR_TEXT,
+       VR_DIRECTION, VR_ECHO };
 enum { MODE_UP = 1, MODE_DOWN = 2 };
 
 typedef struct {
     double u, x, rate, x0, stop_time, jump, max_step, time;
-    int mode, terminated;
-    char label[64];
+    int mode, terminated, steps, n_in, rising_in, direction_in;
+    char label[64], text_in[64];
 } State;
 
 typedef struct {
@@ -29,6 +34,16 @@ typedef struct {
 } Stair;
 
 static double output_y(const State *s) { return s->u + s->x; }
+
+static double output_echo(const State *s) {
+    return s->n_in + 10.0 * s->rising_in + 100.0 * (double)strlen(s->text_in) + 1000.0 * s->direction_in;
+}
+
+static fmi2Status set_text(char *target, size_t size, const char *value) {
+    if (!value || strlen(value) >= size) return fmi2Error;
+    strcpy(target, value);
+    return fmi2OK;
+}
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
@@ -48,6 +63,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     m->state.mode = MODE_UP;
     m->state.stop_time = -1.0;
     strcpy(m->state.label, "stair");
+    m->state.direction_in = MODE_UP;
     return m;
 }
 
@@ -86,6 +102,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
         case VR_STOP: v[i] = s->stop_time; break;
         case VR_JUMP: v[i] = s->jump; break;
         case VR_MAX_STEP: v[i] = s->max_step; break;
+        case VR_ECHO: v[i] = output_echo(s); break;
         default: return fmi2Error;
         }
     }
@@ -111,9 +128,14 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
     State *s = &((Stair *)c)->state;
     for (size_t i = 0; i < n; i++) {
-        if (vr[i] == VR_MODE) v[i] = s->mode;
-        else if (vr[i] == VR_LENGTH) v[i] = (fmi2Integer)strlen(s->label);
-        else return fmi2Error;
+        switch (vr[i]) {
+        case VR_MODE: case VR_DIRECTION: v[i] = s->mode; break;
+        case VR_LENGTH: v[i] = (fmi2Integer)strlen(s->label); break;
+        case VR_N: v[i] = s->steps; break;
+        case VR_N_IN: v[i] = s->n_in; break;
+        case VR_DIRECTION_IN: v[i] = s->direction_in; break;
+        default: return fmi2Error;
+        }
     }
     return fmi2OK;
 }
@@ -122,25 +144,44 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
                           const fmi2Integer v[]) {
     State *s = &((Stair *)c)->state;
     for (size_t i = 0; i < n; i++) {
-        if (vr[i] != VR_MODE || (v[i] != MODE_UP && v[i] != MODE_DOWN)) return fmi2Error;
-        s->mode = v[i];
+        if (vr[i] == VR_N_IN) {
+            s->n_in = v[i];
+            continue;
+        }
+        if ((vr[i] != VR_MODE && vr[i] != VR_DIRECTION_IN) || (v[i] != MODE_UP && v[i] != MODE_DOWN))
+            return fmi2Error;
+        if (vr[i] == VR_MODE) s->mode = v[i];
+        else s->direction_in = v[i];
     }
     return fmi2OK;
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) {
-    return n ? fmi2Error : fmi2OK;
+    State *s = &((Stair *)c)->state;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] == VR_RISING) v[i] = s->mode == MODE_UP;
+        else if (vr[i] == VR_RISING_IN) v[i] = s->rising_in;
+        else return fmi2Error;
+    }
+    return fmi2OK;
 }
+
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                           const fmi2Boolean v[]) {
-    return n ? fmi2Error : fmi2OK;
+    State *s = &((Stair *)c)->state;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] != VR_RISING_IN) return fmi2Error;
+        s->rising_in = v[i] != fmi2False;
+    }
+    return fmi2OK;
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) {
     State *s = &((Stair *)c)->state;
     for (size_t i = 0; i < n; i++) {
-        if (vr[i] != VR_LABEL) return fmi2Error;
-        v[i] = s->label;
+        if (vr[i] == VR_LABEL || vr[i] == VR_TEXT) v[i] = s->label;
+        else if (vr[i] == VR_TEXT_IN) v[i] = s->text_in;
+        else return fmi2Error;
     }
     return fmi2OK;
 }
@@ -149,8 +190,10 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
                          const fmi2String v[]) {
     State *s = &((Stair *)c)->state;
     for (size_t i = 0; i < n; i++) {
-        if (vr[i] != VR_LABEL || strlen(v[i]) >= sizeof s->label) return fmi2Error;
-        strcpy(s->label, v[i]);
+        fmi2Status status = vr[i] == VR_LABEL ? set_text(s->label, sizeof s->label, v[i])
+                          : vr[i] == VR_TEXT_IN ? set_text(s->text_in, sizeof s->text_in, v[i])
+                          : fmi2Error;
+        if (status != fmi2OK) return status;
     }
     return fmi2OK;
 }
@@ -210,6 +253,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_pr
     }
     s->x += rate * h;
     s->time = end;
+    s->steps++;
     return fmi2OK;
 }
 

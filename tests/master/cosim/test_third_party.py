@@ -178,3 +178,46 @@ def test_adaptive_steps_retry_a_refused_step_smaller_and_others_fail(write_scena
     failed = simulation.run(bind(write_scenario, data))
     assert failed.status == "failed" and failed.message.startswith(
         "b: fmi2DoStep(t=0, h=0.01) returned Discard")
+
+
+SIGNALS = ["a.n -> b.n_in", "a.rising -> b.rising_in", "a.text -> b.text_in",
+           "a.direction -> b.direction_in"]
+
+
+@pytest.mark.parametrize("name", ["gauss_seidel", "jacobi"])
+def test_integer_boolean_string_and_enumeration_connections(write_scenario, stair_fmu, name):
+    """b.echo = n_in + 10 rising_in + 100 length(text_in) + 1000 direction_in shows what a sent:
+    its step count k, false, "abc" and down (2), at every communication point."""
+    data = ramp_pair(stair_fmu, connections=SIGNALS, algorithm={"name": name})
+    data["parameters"]["a"]["label"] = "abc"
+    result = simulation.run(bind(write_scenario, data))
+    assert result.completed, result.message
+    assert result.statistics["executor"] == "python"  # the C executor connects Real values only
+    frame = result.frame
+    k = np.arange(len(frame))
+    np.testing.assert_array_equal(frame["a.n"], k)
+    np.testing.assert_array_equal(frame["b.echo"], k + 10 * 0 + 100 * 3 + 1000 * 2)
+    assert (frame["a.rising"] == 0).all() and (frame["a.direction"] == 2).all()
+
+
+def test_a_connection_joins_variables_of_one_type(write_scenario, stair_fmu):
+    with pytest.raises(ScenarioError, match=r"connections\[0\] a.n -> b.rising_in: types differ: "
+                                            r"a.n is Integer, b.rising_in is Boolean"):
+        bind(write_scenario, ramp_pair(stair_fmu, connections=["a.n -> b.rising_in"]))
+
+
+def test_typed_connections_run_the_same_in_libcosim(write_scenario, stair_fmu, tmp_path):
+    """Integer, Boolean and String connections exported and run by libcosim (which ignores
+    Enumerations): b.echo as this master computes it, b's inputs observed before the exchange."""
+    from master.cosim import ssp
+    from tests.master.cosim.test_ssp import run_libcosim
+
+    data = ramp_pair(stair_fmu, connections=SIGNALS[:3], algorithm={"name": "jacobi"})
+    del data["parameters"]["a"]["mode"]
+    data["parameters"]["a"]["label"] = "abc"
+    system = bind(write_scenario, data)
+    ours = simulation.run(system).frame
+    theirs = run_libcosim(ssp.export(system, tmp_path / "signals.ssp"), ["b.echo"], len(ours) - 1)
+    # libcosim observes b.echo after b's step, with the inputs of the step's start (k - 1 steps).
+    np.testing.assert_array_equal(theirs[:, 0], ours["b.echo"].to_numpy()[:-1])
+    assert ours["b.echo"].iloc[0] == 0 + 10 * 1 + 100 * 3 + 1000 * 1
