@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import zipfile
 
 import pytest
 
@@ -132,10 +133,14 @@ def test_validate_reports_a_broken_fmu(test_fmus, tmp_path, capsys):
     assert "standalone run failed" in capsys.readouterr().out
 
 
-def test_export_ssp_refuses_table_inputs(write_scenario, tmp_path, capsys):
+def test_export_ssp_packs_table_inputs_as_fmus(write_scenario, tmp_path, capsys):
     (tmp_path / "f.csv").write_text("time,F[1],F[2],F[3]\n0,0,0,0\n1,1,1,1\n")
     data = two_mass(tables={"push": {"file": "f.csv", "connect": {"F": "b.F"}}})
     data["connections"] = [c for c in data["connections"] if not c.endswith("b.F")]
     data["power_bonds"] = data["power_bonds"][:1]
-    assert cli.main(["export-ssp", str(write_scenario(data)), str(tmp_path / "x.ssp")]) == 2
-    assert "table inputs (push) cannot be exported" in capsys.readouterr().err
+    path = write_scenario(data)
+    assert cli.main(["export-ssp", str(path), str(tmp_path / "x.ssp")]) == 0
+    with zipfile.ZipFile(tmp_path / "x.ssp") as archive:
+        assert "resources/table_push.fmu" in archive.namelist()
+    assert cli.main(["export-ssp", str(path), str(tmp_path / "x.zip")]) == 2
+    assert "x.zip: an SSP file ends in .ssp" in capsys.readouterr().err
