@@ -23,6 +23,7 @@ from pathlib import Path
 from master.cosim import table_fmu
 from master.cosim.binding import Port, Setting, System, TableInput
 from master.errors import UsageError
+from master.fmu.interface import Variable
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -103,7 +104,7 @@ def system_structure(system: System, sources: dict[str, str], settings: list[Set
                 ET.SubElement(c, _q(f"ssc:{SSV_TYPE[kind_of_value]}"))
         own = [st for st in settings if st.port.fmu == name]
         if own:
-            _parameter_binding(component, own)
+            _parameter_binding(component, own, system.interfaces[name].variables)
     connections = ET.SubElement(ssd_system, _q("ssd:Connections"))
     for source, outputs, target in links:
         for out, into in zip(outputs, target.variable.element_names()):
@@ -134,13 +135,20 @@ def _connectors(system: System, links: list[tuple[str, list[str], Port]]
     return connectors
 
 
-def _parameter_binding(component: ET.Element, settings: list[Setting]) -> None:
+def _parameter_binding(component: ET.Element, settings: list[Setting],
+                       variables: dict[str, Variable]) -> None:
+    """The component's parameter values inline. An Enumeration goes by its Integer alias
+    ``NAME_index`` where the FMU has one (the project's FMUs do), since masters that ignore
+    Enumerations (libcosim) would lose it; otherwise as an Integer of its item's value."""
     values = ET.SubElement(ET.SubElement(ET.SubElement(component, _q("ssd:ParameterBindings")),
                                          _q("ssd:ParameterBinding")), _q("ssd:ParameterValues"))
     parameters = ET.SubElement(ET.SubElement(values, _q("ssv:ParameterSet"), version="1.0",
                                              name="scenario"), _q("ssv:Parameters"))
     for setting in settings:
         variable = setting.port.variable
+        alias = variables.get(f"{variable.name}_index")
+        if variable.type == "Enumeration" and alias is not None and alias.type == "Integer":
+            variable = alias
         for element, value in zip(variable.element_names(), setting.values):
             p = ET.SubElement(parameters, _q("ssv:Parameter"), name=element)
             ET.SubElement(p, _q(f"ssv:{SSV_TYPE[variable.type]}"), value=_text(value))

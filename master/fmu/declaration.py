@@ -48,6 +48,12 @@ class Variable:
     items: list[str] = field(default_factory=list)
     feedthrough: bool = False
     first_vr: int = 0
+    alias_of: "Variable | None" = None  # an Integer alias: the storage of this Enumeration
+
+    @property
+    def storage(self) -> "Variable":
+        """The variable whose C field holds the values (itself, or the aliased Enumeration)."""
+        return self.alias_of or self
 
     @property
     def size(self) -> int:
@@ -98,6 +104,11 @@ def load(path: Path) -> Declaration:
         variable.first_vr = vr
         vr += variable.size
         variables.append(variable)
+    for variable in [integer_alias(v) for v in variables if v.type == "Enumeration"
+                     and v.causality == "parameter"]:
+        variable.first_vr = vr
+        vr += variable.size
+        variables.append(variable)
     names = [v.name for v in variables]
     duplicates = {n for n in names if names.count(n) > 1}
     if duplicates:
@@ -108,6 +119,16 @@ def load(path: Path) -> Declaration:
                        joint_step=bool(data.get("joint_step", False)),
                        stop_time=float(experiment.get("stop_time", 1.0)),
                        step_size=float(experiment.get("step_size", 0.001)))
+
+
+def integer_alias(v: Variable) -> Variable:
+    """``NAME_index``, an Integer parameter sharing an Enumeration parameter's storage (its item's
+    value 1..n), for masters that ignore Enumeration variables (libcosim does)."""
+    return Variable(name=f"{v.name}_index", type="Integer", causality=v.causality,
+                    variability=v.variability, shape=v.shape, start=v.start, unit=None,
+                    description=f"{v.name} as its item's value (1 = {v.items[0]}, ...), for masters "
+                                f"that ignore Enumerations",
+                    min=1, max=len(v.items), alias_of=v)
 
 
 def _variable(entry: dict, path: Path) -> Variable:
@@ -293,6 +314,9 @@ def c_header(decl: Declaration) -> str:
     """The generated C header: the ModelVariables struct, the value-reference table, start values."""
     fields, consts, table, starts, output_ranges = [], [], [], [], []
     for v in decl.variables:
+        if v.alias_of is not None:  # no field and no start values of its own
+            table += [_table_row(v, i) for i in range(v.size)]
+            continue
         if v.type == "Real" and v.causality == "output":
             output_ranges.append(f"    {{{v.first_vr - 1}, {v.size}}}, /* {v.name} */")
         dims = "".join(f"[{n}]" for n in v.shape)
@@ -372,7 +396,7 @@ def _table_row(v: Variable, i: int) -> str:
     hi_c = "DBL_MAX" if hi is None else repr(float(hi))
     name = v.element_names()[i]
     return (f'    {{"{name}", {c_type}, {causality}, VARIABILITY_{v.variability.upper()},'
-            f" offsetof(ModelVariables, {_c_element(v, i)}), {lo_c}, {hi_c}}},")
+            f" offsetof(ModelVariables, {_c_element(v.storage, i)}), {lo_c}, {hi_c}}},")
 
 
 def _start_statement(v: Variable, i: int) -> str:

@@ -194,3 +194,19 @@ def test_every_shipped_scenario_exports(path, tmp_path):
     for table in {t.name for t in system.tables}:
         assert f"resources/table_{table}.fmu" in names
         assert f'startElement="table_{table}"' in document
+
+
+def test_an_enumeration_parameter_reaches_libcosim_through_its_integer_alias(write_scenario,
+                                                                             tmp_path):
+    """b fixed (an Enumeration, mode: fixed) stays at x0 in libcosim too: the export sets mode_index,
+    the Integer that shares the Enumeration's storage."""
+    data = two_mass(stop=0.05, algorithm={"name": "jacobi"})
+    data["parameters"]["b"].update(mode="fixed", x0=[0.2, 0.0, 0.0])
+    system = master.bind(scenario.load(write_scenario(data)))
+    path = ssp.export(system, tmp_path / "fixed.ssp")
+    with zipfile.ZipFile(path) as archive:
+        assert 'name="mode_index"' in archive.read("SystemStructure.ssd").decode()
+    theirs = run_libcosim(path, ["b.x[1]", "a.x[1]"], 50)
+    np.testing.assert_array_equal(theirs[:, 0], 0.2)
+    assert np.ptp(theirs[:, 1]) > 1e-3  # a moves on the spring
+    assert_same_as_libcosim(system, path)
