@@ -258,9 +258,13 @@ fmi2Status model_outputs(Instance *inst) {
     ModelVariables *v = &inst->v;
     const mjData *d = x->mj.d;
     if (inst->state == STATE_INITIALIZATION) {
-        /* Until initialization ends the outputs follow the parameters set so far, at q_E0. */
+        /* Until initialization ends the outputs follow the parameters set so far, in the posture
+         * fmi2ExitInitializationMode will take: with the handle placed at handle_pose_init where
+         * asked (so that a master exchanging only before the exit, as libcosim does, sees the
+         * outputs the FMU starts from), else, or while that pose is out of reach, at q_E0. */
         if (!configure(inst)) return fmi2Error;
         set_posture(x, v->q_E0);
+        if (v->init_from_handle_pose && place_handle(inst) != fmi2OK) set_posture(x, v->q_E0);
     }
     mju_copy(v->q_E, d->qpos, EXO_DOF);
     mju_copy(v->qd_E, d->qvel, EXO_DOF);

@@ -210,3 +210,14 @@ def test_an_enumeration_parameter_reaches_libcosim_through_its_integer_alias(wri
     np.testing.assert_array_equal(theirs[:, 0], 0.2)
     assert np.ptp(theirs[:, 1]) > 1e-3  # a moves on the spring
     assert_same_as_libcosim(system, path)
+
+
+def test_an_exported_scenario_runs_the_same_in_libcosim_from_the_first_step(tmp_path):
+    """scenarios/coupling_stiffness.yaml (its hand a table FMU, the exoskeleton's handle placed at it
+    in initialization) at every communication point: the exoskeleton's outputs in initialization
+    mode are already those it leaves initialization with, so libcosim, which exchanges only before
+    fmi2ExitInitializationMode, starts where this master starts."""
+    loaded = scenario.load(build.REPO / "scenarios" / "coupling_stiffness.yaml",
+                           ["stop=0.1", "algorithm.name=jacobi", "record.interval=null"])
+    system = master.bind(loaded)
+    assert_same_as_libcosim(system, ssp.export(system, tmp_path / "coupling_stiffness.ssp"))
