@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 from pathlib import Path
 
@@ -15,7 +16,10 @@ from fmpy.logging import addLoggerProxy
 
 from master.fmu import build
 
-REFERENCE = Path(__file__).resolve().parents[1].parent / "shared" / "reference"
+# The public reference data (DAS4 das4_v4.osim, ...): next to the repository, or where
+# EXOCOSIM_REFERENCE points. Tests that need them skip without them.
+REFERENCE = Path(os.environ.get("EXOCOSIM_REFERENCE",
+                                Path(__file__).resolve().parents[1].parent / "shared" / "reference"))
 
 
 class Fmu:

@@ -22,7 +22,7 @@ import csv
 import math
 import sys
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import mujoco
@@ -488,6 +488,7 @@ class Element:
     representative: str
     fmax: float
     without_wraps: list
+    recentred: bool = False   # tendon slack length re-estimated (recentre_operating_ranges)
 
 
 def read_mapping(path: Path, model: OsimModel) -> list:
@@ -509,7 +510,12 @@ def read_mapping(path: Path, model: OsimModel) -> list:
             if unknown:
                 raise ValueError(f"{path.name}: element {row['element']}: {row['representative']} "
                                  f"has no wrap {unknown}")
-            elements.append(Element(row["element"], row["representative"], total, without))
+            operating_range = row["operating_range"].strip()
+            if operating_range not in ("", "recentred"):
+                raise ValueError(f"{path.name}: element {row['element']}: operating_range must be empty or "
+                                 f"'recentred', not '{operating_range}'")
+            elements.append(Element(row["element"], row["representative"], total, without,
+                                    operating_range == "recentred"))
     names = [e.name for e in elements]
     if len(set(names)) != len(names):
         raise ValueError(f"{path.name}: duplicate element names")
@@ -684,6 +690,68 @@ def _closest_segment(path: TendonPath, wrap: WrapObject, home: HomeGeometry) -> 
     ends = [home.world(s.body, s.pos) for s in path.sites]
     distances = [_distance_to_segment(centre, ends[i], ends[i + 1]) for i in range(len(ends) - 1)]
     return int(np.argmin(distances))
+
+
+# --------------------------------------------------------------------------------------------------
+# Validation postures and the operating range of the muscle fibres
+
+POSTURE_SEED = 20181001
+POSTURE_COUNT = 24          # postures drawn over the joint ranges
+POSTURE_SPAN = 0.8          # each joint drawn over the central 80 % of its range
+# Extreme but valid postures [rad], each the home posture with these joints changed: the arm abducted
+# 90 deg (thoracohumeral elevation 91 deg in the plane of abduction), elevated forward (79 deg) with
+# the elbow flexed 109 deg, and the forearm fully pronated with the wrist flexed 57 deg.
+EXTREME_POSTURES = {
+    "abducted_90": {"GH_y": 0.0, "GH_z": 1.2, "GH_yy": 0.0},
+    "forward_elbow_flexed": {"GH_y": 1.2, "GH_z": 1.4, "GH_yy": 0.0, "EL_x": 1.9},
+    "pronated_wrist_flexed": {"PS_y": 2.9, "RC_x": 1.0},
+}
+
+
+def validation_postures(model: mujoco.MjModel) -> dict:
+    """The posture set the model is checked on against OpenSim (docs/human_model.md): the home
+    posture, POSTURE_COUNT postures with every joint drawn uniformly over the central POSTURE_SPAN of
+    its range (fixed seed), and EXTREME_POSTURES. Returns name -> qpos in JOINT_ORDER."""
+    home = model.key("home").qpos.copy()
+    lower, upper = model.jnt_range[:, 0], model.jnt_range[:, 1]
+    margin = 0.5 * (1.0 - POSTURE_SPAN) * (upper - lower)
+    rng = np.random.default_rng(POSTURE_SEED)
+    postures = {"home": home}
+    for i in range(POSTURE_COUNT):
+        postures[f"random_{i + 1:02d}"] = rng.uniform(lower + margin, upper - margin)
+    for name, changes in EXTREME_POSTURES.items():
+        q = home.copy()
+        for joint, value in changes.items():
+            q[JOINT_ORDER.index(joint)] = value
+        postures[name] = q
+    return postures
+
+
+def recentre_operating_ranges(paths: list, xml: str) -> None:
+    """Re-estimate the tendon slack length of each element marked `recentred` in the mapping.
+
+    DAS's fibre parameters put a few elements' fibres far beyond their optimal length in every
+    posture (docs/human_model.md). For those, the optimal fibre length and pennation (the fibre
+    architecture, hence the width of the normalised operating range) are kept and the tendon slack
+    length is chosen so that the fibres are at their optimal length in the middle of the element's
+    musculotendon-length range over the validation postures: the operating range is moved, not
+    changed, as in the tendon slack length estimation of Manal and Buchanan (2004).
+    """
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    lengths = []
+    for q in validation_postures(model).values():
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_tendon(model, data)
+        lengths.append(data.ten_length.copy())
+    lengths = np.array(lengths)
+    for i, path in enumerate(paths):
+        if path.element.recentred:
+            middle = 0.5 * (lengths[:, i].min() + lengths[:, i].max())
+            # rigid tendon, constant-thickness pennation: fibre projection l_opt cos(alpha_opt) at l_opt
+            slack = middle - path.muscle.optimal_fibre_length * math.cos(path.muscle.pennation)
+            path.muscle = replace(path.muscle, tendon_slack_length=float(slack))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -884,6 +952,7 @@ def convert(osim: Path, mapping: Path) -> str:
     for path in paths:
         place_wraps(path, objects, geometry, writer)
     numerics = {"conoid_rest_length": conoid_rest_length(geometry)}
+    recentre_operating_ranges(paths, writer.write(paths, home, numerics))
     return f"<!-- {HEADER} -->\n{writer.write(paths, home, numerics)}\n"
 
 

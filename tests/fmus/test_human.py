@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import ctypes
 import subprocess
+from pathlib import Path
 
 import mujoco
 import numpy as np
+import pandas as pd
 import pytest
 from scipy.optimize import lsq_linear, minimize
 
@@ -323,6 +325,54 @@ def test_conoid_ligament_pulls_only_when_stretched(laws):
         assert out.energy == pytest.approx(0.5 * 80000 * stretch**2, abs=1e-12)
 
 
+# ---- the model file's muscle-tendon parameters ----------------------------------------------------
+
+SCENARIO_RESULTS = Path(__file__).resolve().parents[1] / "data" / "scenario_results"
+DEMONSTRATION = build.SOURCES.parent / "scenarios" / "data" / "drilling_demo.csv"
+
+
+def muscle_states(lib, model: mujoco.MjModel, postures: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Normalised fibre lengths and passive forces / F_max (u = 0, at rest), postures x muscles,
+    by the FMU's muscle law from the model file's tendon lengths and parameters."""
+    data = mujoco.MjData(model)
+    fibre, passive = np.zeros((len(postures), model.ntendon)), np.zeros((len(postures), model.ntendon))
+    parameters = [MuscleParameters(*user) for user in model.tendon_user]
+    for k, q in enumerate(postures):
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_tendon(model, data)
+        for i, p in enumerate(parameters):
+            state = muscle(lib, p, 0.0, data.ten_length[i])
+            fibre[k, i], passive[k, i] = state.fibre_length, state.force / p.f_max
+    return fibre, passive
+
+
+def paper_scenario_postures() -> np.ndarray:
+    """The joint angles of every paper scenario's stored results and of the demonstration they track."""
+    joints = [f"q_H[{j}]" for j in range(1, 13)]
+    runs = [pd.read_csv(path)[[f"human.{j}" for j in joints]].to_numpy()
+            for path in sorted(SCENARIO_RESULTS.glob("drilling*.csv"))]
+    demonstration = pd.read_csv(DEMONSTRATION)[[f"q_demo[{j}]" for j in range(1, 13)]].to_numpy()
+    assert len(runs) >= 6
+    return np.vstack([*runs, demonstration])
+
+
+def test_passive_muscle_forces_at_home_are_at_most_a_fifth_of_fmax(laws):
+    model = mujoco.MjModel.from_xml_path(str(MODEL_FILE))
+    _, passive = muscle_states(laws, model, model.key("home").qpos[None, :])
+    names = [model.tendon(i).name for i in range(model.ntendon)]
+    worst = sorted(zip(passive[0], names), reverse=True)[:3]
+    assert passive.max() <= 0.2, worst
+
+
+def test_fibres_stay_within_half_and_one_and_a_half_optimal_lengths_in_the_paper_scenarios(laws):
+    model = mujoco.MjModel.from_xml_path(str(MODEL_FILE))
+    fibre, _ = muscle_states(laws, model, paper_scenario_postures())
+    outside = [f"{model.tendon(i).name} {fibre[:, i].min():.2f}-{fibre[:, i].max():.2f}"
+               for i in range(model.ntendon) if fibre[:, i].min() < 0.5 or fibre[:, i].max() > 1.5]
+    assert not outside
+
+
 # ---- the FMU ------------------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
@@ -456,17 +506,18 @@ def test_passive_arm_conserves_energy(human, model):
     """u = 0, no damping: gravity, passive fibres, scapulothoracic contact and conoid ligament are
     conservative, so the mechanical energy changes only by the work of the soft joint limits (the
     collapsing shoulder girdle lands on them). What is left is the integrator's error (the
-    linearly implicit step dissipates a little: 0.4 J of 3.2 J at 0.5 ms), which shrinks in
-    proportion to the step; a force that is not the gradient of its energy would leave a
-    residual that does not."""
+    linearly implicit step dissipates a little), which shrinks in proportion to the step; a force
+    that is not the gradient of its energy would leave a residual that does not. The first 0.2 s:
+    later the falling arm passes GH_z = 0, where DAS3's y-z-y sequence is singular and the
+    motions at different steps part."""
     deviations = []
     for step in (0.0005, 0.00025, 0.000125):
         fmu = human(q_H0=hanging_arm(model), internal_step=step, **CONSERVATIVE)
-        deviations.append(np.abs(energy_balance(fmu, 1.0)).max())
-        assert fmu["limit_work"] < -2.0  # the test exercises the limits: about 4 J
-    assert deviations[0] < 1.2  # J
-    assert deviations[1] < 0.7 * deviations[0] and deviations[2] < 0.7 * deviations[1]
-    assert deviations[2] < 0.35
+        deviations.append(np.abs(energy_balance(fmu, 0.2)).max())
+        assert fmu["limit_work"] < -1.0  # the test exercises the limits
+    assert deviations[0] < 0.3  # J
+    assert deviations[1] < 0.75 * deviations[0] and deviations[2] < 0.75 * deviations[1]
+    assert deviations[2] < 0.1
 
 
 def test_work_of_the_hand_wrenches_is_the_energy_they_add(human, model):

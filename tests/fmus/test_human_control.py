@@ -161,8 +161,8 @@ def test_halving_the_internal_step_changes_the_motion_little(human, model):
     activations the shoulder girdle sags while the muscles activate (SC_x by 0.3 deg within
     20 ms); the 1 ms step overshoots this start (SC_x by up to 4.5 deg), which 0.5 ms does not, and
     has caught up by 0.1 s. Measured largest joint-angle differences after 0.1 s: 0.036 deg
-    between 1 and 0.5 ms, 0.016 deg between 0.5 and 0.25 ms; the total effort of 1 ms and 0.25 ms
-    agrees within 0.5 %."""
+    between 1 and 0.5 ms, 0.016 deg between 0.5 and 0.25 ms; the effort after the first 0.1 s of
+    1 ms and 0.25 ms agrees within 0.5 % (the 1 ms start's overshoot adds to the first 0.1 s's)."""
     runs = {step: run_latent_motion(latent(human, model, internal_step=step), duration=1.5,
                                     outputs=("q_H", "xi"))
             for step in (0.001, 0.0005, 0.00025)}
@@ -176,7 +176,7 @@ def test_halving_the_internal_step_changes_the_motion_little(human, model):
     assert d1 < 0.1 and d2 < 0.05 and d2 < 0.6 * d1, (d1, d2)
     assert difference(0.0005, 0.00025, slice(0, start)) < 0.3
     assert difference(0.001, 0.0005, slice(0, start)) < 6.0
-    effort = {step: run["xi"][-1].sum() for step, run in runs.items()}
+    effort = {step: run["xi"][-1].sum() - run["xi"][start - 1].sum() for step, run in runs.items()}
     assert effort[0.001] == pytest.approx(effort[0.00025], rel=0.005)
 
 

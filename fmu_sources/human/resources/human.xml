@@ -207,7 +207,7 @@
       <geom geom="wrap_serr_ant_upper_serr_ant" sidesite="side_serr_ant_upper_serr_ant" />
       <site site="serr_ant_upper_p2" />
     </spatial>
-    <spatial name="serr_ant_middle" user="202 0.0845 0.011 0 10 1">
+    <spatial name="serr_ant_middle" user="202 0.0845 0.0433961 0 10 1">
       <site site="serr_ant_middle_p1" />
       <geom geom="wrap_serr_ant_middle_serr_ant" sidesite="side_serr_ant_middle_serr_ant" />
       <site site="serr_ant_middle_p2" />
@@ -348,7 +348,7 @@
       <geom geom="wrap_pron_q_cyl" />
       <site site="pron_quad_p2" />
     </spatial>
-    <spatial name="anconeus" user="362 0.0202 0.008 0.261799 10 1">
+    <spatial name="anconeus" user="362 0.0202 0.0244434 0.261799 10 1">
       <site site="anconeus_p1" />
       <site site="anconeus_p2" />
     </spatial>
