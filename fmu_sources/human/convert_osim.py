@@ -444,6 +444,94 @@ def _wrist_hinge(model: OsimModel, to_palm: Frame) -> Hinge:
     return Hinge("RC_x", omega / np.linalg.norm(omega), point, limits, default)
 
 
+def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * k @ k
+
+
+@dataclass
+class TwoStageWrist:
+    """DAS4's wrist flexion and the model's single hinge, both as frames in the radius frame.
+
+    DAS4 turns the carpal row about the radiocarpal axis and the palm about the midcarpal axis,
+    each by its share of the flexion angle. The retinacula of ECRL, ECRB, FCR and FCU (tori) sit on
+    the carpal row, which turns with half the flexion: no point fixed to the radius or to the hand
+    moves like them. Each becomes a via point on the hand placed so that the path through it has the
+    moment arm and length of DAS4's path through the carpal point over the wrist's range
+    (fit_carpal_via_point).
+    """
+
+    radiocarpal: Frame        # carpal row in the radius at zero flexion
+    radiocarpal_axis: np.ndarray
+    radiocarpal_rate: float   # carpal-row angle per unit flexion
+    midcarpal: Frame          # palm in the carpal row at zero flexion
+    midcarpal_axis: np.ndarray
+    midcarpal_rate: float
+    hand: Frame               # the model's hand (palm frame) in the radius at zero flexion
+    hinge: Hinge              # RC_x, in the palm frame
+
+    def row(self, flexion: float) -> Frame:
+        """DAS4's carpal row in the radius frame."""
+        return self.radiocarpal * Frame(np.zeros(3), _axis_rotation(self.radiocarpal_axis,
+                                                                    self.radiocarpal_rate * flexion))
+
+    def palm(self, flexion: float) -> Frame:
+        """DAS4's palm in the radius frame."""
+        turn = Frame(np.zeros(3), _axis_rotation(self.midcarpal_axis, self.midcarpal_rate * flexion))
+        return self.row(flexion) * Frame(self.midcarpal.pos, self.midcarpal.rot) * turn
+
+    def model_hand(self, flexion: float) -> Frame:
+        """The model's hand (one hinge) in the radius frame."""
+        rot = _axis_rotation(self.hinge.axis, flexion)
+        return self.hand * Frame(self.hinge.pos - rot @ self.hinge.pos, rot)
+
+    def fit_carpal_via_point(self, radius_point, carpal_point, hand_point, samples: int = 41) -> np.ndarray:
+        """The hand-fixed via point (palm frame) whose path radius point - via - hand point best
+        reproduces the moment arm (and, weakly, the length) of DAS4's path radius point - carpal
+        point (on the carpal row) - hand point over the central 80 % of the wrist's range.
+        `carpal_point` is given in the palm frame at zero flexion, where it starts the fit."""
+        low, high = self.hinge.range
+        margin = 0.1 * (high - low)
+        angles = np.linspace(low + margin, high - margin, samples)
+        on_row = self.row(0.0).inverse().apply(self.hand.apply(carpal_point))
+        step = 1e-4
+
+        def das4_length(flexion: float) -> float:
+            c, b = self.row(flexion).apply(on_row), self.palm(flexion).apply(hand_point)
+            return float(np.linalg.norm(c - radius_point) + np.linalg.norm(b - c))
+
+        def model_length(via: np.ndarray, flexion: float) -> float:
+            hand = self.model_hand(flexion)
+            v, b = hand.apply(via), hand.apply(hand_point)
+            return float(np.linalg.norm(v - radius_point) + np.linalg.norm(b - v))
+
+        def arms(length) -> np.ndarray:
+            return np.array([(length(x - step) - length(x + step)) / (2 * step) for x in angles])
+
+        target_arms = arms(das4_length)
+        target_lengths = np.array([das4_length(x) for x in angles])
+
+        def residual(via: np.ndarray) -> np.ndarray:
+            own_arms = arms(lambda x: model_length(via, x))
+            own_lengths = np.array([model_length(via, x) for x in angles])
+            # moment arms to 0.1 mm, lengths to 1 mm, the point kept near the retinaculum (2 cm)
+            return np.concatenate([(own_arms - target_arms) / 1e-4, (own_lengths - target_lengths) / 1e-3,
+                                   (via - carpal_point) / 0.02])
+
+        return least_squares(residual, np.asarray(carpal_point, dtype=float)).x
+
+
+def two_stage_wrist(model: OsimModel, hand: Segment) -> TwoStageWrist:
+    """DAS4's two wrist stages and the model's hinge (see _wrist_hinge)."""
+    radiocarpal = next(j for j in model.joints.values() if j.child == HAND_ROOT)
+    midcarpal = next(j for j in model.joints.values() if j.parent == HAND_ROOT and j.child == HAND_FRAME)
+    first = next(r for r in radiocarpal.rotations if r.coordinate == WRIST_COORDINATE)
+    second = midcarpal.rotations[-1]
+    return TwoStageWrist(radiocarpal.parent_offset * radiocarpal.child_offset.inverse(), first.axis, first.slope,
+                         midcarpal.parent_offset * midcarpal.child_offset.inverse(), second.axis,
+                         second.slope * model.couplings[second.coordinate][1], hand.frame, hand.hinges[0])
+
+
 def _hand_segment(model: OsimModel) -> Segment:
     members = _hand_members(model)
     to_palm = members[HAND_FRAME]
@@ -565,8 +653,8 @@ def tendon_path(element: Element, model: OsimModel, frames: dict) -> TendonPath:
 # an OpenSim quadrant ("-x": wrap only over the object's -x side) becomes a side site. A torus (the
 # wrist retinacula of DAS4) becomes a via point where the path threads its few-millimetre hole in
 # the home posture (torus_via_point). Ellipsoids have no MuJoCo counterpart: each tendon gets its
-# own cylinder, fitted to the ellipsoid where that tendon runs over it in the home posture
-# (fit_ellipsoid_cylinder). Every wrap acts on the path segment that passes closest to the object
+# own sphere, on the circle fitted to the ellipsoid where that tendon runs over it in the home
+# posture (fit_ellipsoid_section). Every wrap acts on the path segment that passes closest to the object
 # in the home posture.
 
 
@@ -575,6 +663,7 @@ class WrapObject:
     name: str
     kind: str             # WrapSphere | WrapCylinder | WrapEllipsoid | WrapTorus
     body: str             # MuJoCo body
+    osim_body: str
     frame: Frame          # in the body frame, OpenSim axes
     quadrant: str
     dims: dict
@@ -589,19 +678,19 @@ def wrap_objects(model: OsimModel, frames: dict) -> dict:
         mj_body, to_body = frames[osim_body]
         for name, wrap in body.wraps.items():
             dims = {k: v for k, v in wrap.items() if k not in ("type", "frame", "quadrant")}
-            objects[name] = WrapObject(name, wrap["type"], mj_body, to_body * wrap["frame"],
+            objects[name] = WrapObject(name, wrap["type"], mj_body, osim_body, to_body * wrap["frame"],
                                        wrap["quadrant"], dims)
     return objects
 
 
-def fit_ellipsoid_cylinder(ellipsoid: WrapObject, a: np.ndarray, b: np.ndarray, margin: float = 0.002):
-    """Cylinder (frame with axis z, radius) standing in for an ellipsoid under the segment a-b.
+def fit_ellipsoid_section(ellipsoid: WrapObject, a: np.ndarray, b: np.ndarray, margin: float = 0.002):
+    """Circle (frame with the plane's normal as z, radius) fitted to an ellipsoid under the segment a-b.
 
     In the plane through the ellipsoid centre and both end points, the ellipsoid's section between
-    the directions of a and b is fitted by a circle (least squares); the cylinder stands on that
-    circle, normal to the plane. Its radius is reduced, if needed, to leave both end points `margin`
-    outside it (MuJoCo does not wrap a segment whose end lies inside the geom). Returns the frame,
-    the radius and the point of the section midway between a and b (the side to wrap over).
+    the directions of a and b is fitted by a circle (least squares). Its radius is reduced, if
+    needed, to leave both end points `margin` outside it (MuJoCo does not wrap a segment whose end
+    lies inside the geom). Returns the frame, the radius and the point of the section midway
+    between a and b (the side to wrap over).
     """
     centre, rot, radii = ellipsoid.frame.pos, ellipsoid.frame.rot, ellipsoid.dims["dimensions"]
     normal = np.cross(a - centre, b - centre)
@@ -664,15 +753,22 @@ class HomeGeometry:
         return C.T @ (rot.T @ (point - origin))
 
 
-def place_wraps(path: TendonPath, objects: dict, home: HomeGeometry, writer: "MjcfWriter") -> None:
+def place_wraps(path: TendonPath, objects: dict, home: HomeGeometry, writer: "MjcfWriter",
+                wrist: "TwoStageWrist") -> None:
     """Turn the path's OpenSim wraps into via sites and wrap geoms, each on the segment closest to
     it in the home posture."""
     wraps = [objects[name] for name in path.wraps]
     for wrap in [w for w in wraps if w.kind == "WrapTorus"]:
         index = _closest_segment(path, wrap, home)
-        a, b = (home.local(wrap.body, home.world(s.body, s.pos)) for s in path.sites[index:index + 2])
-        via = Site(f"{path.element.name}_{wrap.name}", wrap.body, torus_via_point(wrap, a, b))
-        path.sites.insert(index + 1, via)
+        ends = path.sites[index:index + 2]
+        a, b = (home.local(wrap.body, home.world(s.body, s.pos)) for s in ends)
+        via = torus_via_point(wrap, a, b)
+        if wrap.osim_body == HAND_ROOT:
+            if [s.body for s in ends] != ["radius", "hand"]:
+                raise ValueError(f"{path.element.name}: the carpal retinaculum {wrap.name} must lie "
+                                 "between a radius and a hand point")
+            via = wrist.fit_carpal_via_point(ends[0].pos, via, ends[1].pos)
+        path.sites.insert(index + 1, Site(f"{path.element.name}_{wrap.name}", wrap.body, via))
     for wrap in [w for w in wraps if w.kind != "WrapTorus"]:
         index = _closest_segment(path, wrap, home)
         if any(g.after == index for g in path.geoms):
@@ -686,9 +782,14 @@ def place_wraps(path: TendonPath, objects: dict, home: HomeGeometry, writer: "Mj
 
 
 def _closest_segment(path: TendonPath, wrap: WrapObject, home: HomeGeometry) -> int:
+    """The path segment passing closest to the wrap object in the home posture, among the segments
+    the object can act on: a segment whose ends are on the object's own body never moves against
+    it (OpenSim, which wraps whichever segment of the path meets the object, wraps the moving one)."""
     centre = home.world(wrap.body, wrap.frame.pos)
     ends = [home.world(s.body, s.pos) for s in path.sites]
-    distances = [_distance_to_segment(centre, ends[i], ends[i + 1]) for i in range(len(ends) - 1)]
+    distances = [_distance_to_segment(centre, ends[i], ends[i + 1])
+                 if {path.sites[i].body, path.sites[i + 1].body} != {wrap.body} else math.inf
+                 for i in range(len(ends) - 1)]
     return int(np.argmin(distances))
 
 
@@ -815,13 +916,14 @@ class MjcfWriter:
         return self.shared[wrap.name]
 
     def add_ellipsoid_substitute(self, element: str, wrap: WrapObject, a, b) -> tuple:
-        """The element's own cylinder for an ellipsoid, with a side site over the fitted section."""
-        frame, radius, middle = fit_ellipsoid_cylinder(wrap, a, b)
+        """The element's own sphere for an ellipsoid, on the circle fitted to the section under the
+        element, with a side site over that section. A sphere wraps the path in whatever plane it
+        runs, as the ellipsoid does (a cylinder would wrap it across its axis only)."""
+        frame, radius, middle = fit_ellipsoid_section(wrap, a, b)
         if radius <= 0.0:
             raise ValueError(f"{element}: an end point lies inside the ellipsoid {wrap.name}")
         name = f"{element}_{wrap.name}"
-        geom = self._add_geom(wrap.body, f"wrap_{name}", "cylinder",
-                              [radius, float(np.max(wrap.dims["dimensions"]))], frame)
+        geom = self._add_geom(wrap.body, f"wrap_{name}", "sphere", [radius], frame)
         outwards = (middle - frame.pos) / np.linalg.norm(middle - frame.pos)
         side = self.add_site(wrap.body, f"side_{name}", frame.pos + 2.0 * radius * outwards, group="4")
         return geom, side
@@ -949,8 +1051,9 @@ def convert(osim: Path, mapping: Path) -> str:
     home = home_posture(draft, defaults)
     geometry = HomeGeometry(draft, home)
     objects = wrap_objects(model, frames)
+    wrist = two_stage_wrist(model, segments[-1])
     for path in paths:
-        place_wraps(path, objects, geometry, writer)
+        place_wraps(path, objects, geometry, writer, wrist)
     numerics = {"conoid_rest_length": conoid_rest_length(geometry)}
     recentre_operating_ranges(paths, writer.write(paths, home, numerics))
     return f"<!-- {HEADER} -->\n{writer.write(paths, home, numerics)}\n"

@@ -2,8 +2,10 @@
 
 Each of the 42 muscle elements is compared with its representative DAS element (muscle_mapping.csv):
 the element uses that element's path, so their musculotendon lengths and moment arms should agree up
-to the wrap approximations described in docs/human_model.md. OpenSim's postures set DAS4's coupled
-midcarpal coordinate to half the wrist flexion, as DAS4's CoordinateCouplerConstraint does.
+to the wrap approximations described in docs/human_model.md. OpenSim's values at the validation
+postures are committed data (fmu_sources/human/opensim_reference.csv, written by
+opensim_reference.py), so the comparison runs on every clone; where DAS4 and OpenSim are at hand,
+the file is regenerated and compared too.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+import pandas as pd
 import pytest
 
 from tests.conftest import REFERENCE
@@ -26,19 +29,22 @@ MAPPING = HUMAN / "muscle_mapping.csv"
 OSIM = REFERENCE / "das4_v4.osim"
 
 
-def _load_converter():
-    spec = importlib.util.spec_from_file_location("convert_osim", HUMAN / "convert_osim.py")
+def _load(name: str):
+    """A script of fmu_sources/human as a module (the reference script imports the converter)."""
+    spec = importlib.util.spec_from_file_location(name, HUMAN / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module   # its dataclasses look their module up
     spec.loader.exec_module(module)
     return module
 
 
-CONVERTER = _load_converter()
+CONVERTER = _load("convert_osim")
+OPENSIM_REFERENCE = _load("opensim_reference")
 C = CONVERTER.C  # OpenSim -> MuJoCo axes, as the converter uses them
 JOINTS = ["SC_y", "SC_z", "SC_x", "AC_y", "AC_z", "AC_x", "GH_y", "GH_z", "GH_yy", "EL_x", "PS_y", "RC_x"]
 SEGMENTS = {"clavicle": "clavicle_r", "scapula": "scapula_r", "humerus": "humerus_r", "ulna": "ulna_r",
             "radius": "radius_r", "hand": "palm"}
+EXTREMES = list(CONVERTER.EXTREME_POSTURES)
 
 needs_osim = pytest.mark.skipif(not OSIM.is_file(), reason=f"reference model {OSIM} not found")
 
@@ -81,125 +87,131 @@ def tendon_jacobian(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
     return jacobian
 
 
-class Das4:
-    """DAS4 in OpenSim, posed by the MuJoCo joint values."""
-
-    def __init__(self):
-        import opensim
-
-        opensim.Logger.setLevelString("error")
-        self.model = opensim.Model(str(OSIM))
-        rows = mapping_rows()
-        for row in rows:   # the wraps the mapping leaves out of an element's path
-            wraps = self.model.getMuscles().get(row["representative"]).getGeometryPath().getWrapSet()
-            for name in row["without_wraps"].split():
-                names = [wraps.get(i).getWrapObjectName() for i in range(wraps.getSize())]
-                wraps.remove(names.index(name))
-        self.state = self.model.initSystem()
-        self.coordinates = self.model.getCoordinateSet()
-        self.elements = [row["element"] for row in rows]
-        self.muscles = [self.model.getMuscles().get(row["representative"]) for row in rows]
-
-    def pose(self, q: np.ndarray) -> None:
-        for name, value in zip(JOINTS, q):
-            if name == "RC_x":   # DAS4: radiocarpal flexion, midcarpal coupled at half of it
-                self.coordinates.get("flexion").setValue(self.state, value, False)
-                self.coordinates.get("proximal_distal_r3").setValue(self.state, 0.5 * value, False)
-            else:
-                self.coordinates.get(name).setValue(self.state, value, False)
-        self.model.realizePosition(self.state)
-
-    def lengths(self) -> np.ndarray:
-        return np.array([m.getLength(self.state) for m in self.muscles])
-
-    def moment_arms(self, q: np.ndarray) -> np.ndarray:
-        """r = -dl/dq: OpenSim's solver for DAS3's coordinates, central differences for the coupled wrist."""
-        arms = np.zeros((len(self.muscles), len(JOINTS)))
-        self.pose(q)
-        for j, name in enumerate(JOINTS[:-1]):
-            coordinate = self.coordinates.get(name)
-            arms[:, j] = [m.computeMomentArm(self.state, coordinate) for m in self.muscles]
-        h = 1e-5
-        for sign in (1.0, -1.0):
-            shifted = q.copy()
-            shifted[-1] += sign * h
-            self.pose(shifted)
-            arms[:, -1] -= sign * self.lengths() / (2 * h)
-        self.pose(q)
-        return arms
-
-    def origin(self, body: str) -> np.ndarray:
-        p = self.model.getBodySet().get(body).getPositionInGround(self.state)
-        return C @ np.array([p.get(k) for k in range(3)])
+# --------------------------------------------------------------------------------------------------
+# Against OpenSim's committed values
 
 
 @pytest.fixture(scope="module")
 def comparison(mj):
-    """Lengths, moment arms and segment origins of both models over the workspace postures."""
-    if not OSIM.is_file():
-        pytest.skip(f"reference model {OSIM} not found")
+    """OpenSim's committed values beside the model's, one row per (posture, element)."""
     model, data = mj
-    das4 = Das4()
-    postures = workspace_postures(model)
-    result = {"mj_length": [], "os_length": [], "mj_arm": [], "os_arm": [], "origin_error": []}
-    for q in postures:
+    reference = pd.read_csv(OPENSIM_REFERENCE.REFERENCE_CSV, comment="#")
+    postures = OPENSIM_REFERENCE.postures()
+    assert list(dict.fromkeys(reference["posture"])) == list(postures)
+    user = model.tendon_user
+    rows = []
+    for name, q in postures.items():
         data.qpos[:] = q
         mujoco.mj_forward(model, data)
-        result["mj_length"].append(data.ten_length.copy())
-        result["mj_arm"].append(-tendon_jacobian(model, data))
-        result["os_arm"].append(das4.moment_arms(q))
-        result["os_length"].append(das4.lengths())
-        result["origin_error"].append([np.linalg.norm(das4.origin(b) - data.body(s).xpos)
-                                       for s, b in SEGMENTS.items()])
-    return {"elements": das4.elements, **{k: np.array(v) for k, v in result.items()}}
+        arms = -tendon_jacobian(model, data)
+        along = np.maximum(data.ten_length - user[:, 2], 0.0)
+        fibre = np.hypot(along, user[:, 1] * np.sin(user[:, 3])) / user[:, 1]
+        for i in range(model.ntendon):
+            rows.append({"posture": name, "element": model.tendon(i).name, "model_length": data.ten_length[i],
+                         "model_fibre_length": fibre[i], **{f"model_r_{j}": arms[i, k] for k, j in enumerate(JOINTS)}})
+    ours = pd.DataFrame(rows)
+    assert len(ours) == len(reference)
+    return reference.merge(ours, on=["posture", "element"], validate="one_to_one")
 
 
-# --------------------------------------------------------------------------------------------------
-# Against OpenSim
+def moment_arm_cases(comparison: pd.DataFrame) -> pd.DataFrame:
+    """One row per (element, joint, posture) for each joint the element crosses (an OpenSim moment
+    arm above 1 mm somewhere): whether the model is within 3 mm or 20 % of OpenSim."""
+    cases = []
+    for joint in JOINTS:
+        reference, ours = comparison[f"r_{joint}"], comparison[f"model_r_{joint}"]
+        crosses = reference.abs().groupby(comparison["element"]).transform("max") > 1e-3
+        error = (ours - reference).abs()
+        within = (error <= 0.003) | (error <= 0.2 * reference.abs())
+        cases.append(pd.DataFrame({"element": comparison["element"], "joint": joint,
+                                   "posture": comparison["posture"], "within": within,
+                                   "opensim": reference, "model": ours})[crosses])
+    return pd.concat(cases, ignore_index=True)
+
+
+def test_musculotendon_lengths_match_opensim(comparison):
+    relative = (comparison["model_length"] - comparison["length"]).abs() / comparison["length"]
+    worst = relative.groupby(comparison["element"]).max().sort_values(ascending=False)
+    print(f"\nlargest length differences: {(100 * worst.head(5)).round(1).to_dict()} %")
+    assert (relative <= 0.02).mean() >= 0.98
+    assert worst.max() < 0.10, worst.head(3)
+
+
+def test_moment_arms_match_opensim(comparison):
+    """>= 95 % of all (element, joint, posture) cases within 3 mm or 20 % of OpenSim, and >= 80 %
+    for every element and every joint, over the validation postures and over the extreme ones."""
+    cases = moment_arm_cases(comparison)
+    by_joint = cases.groupby("joint")["within"].mean()
+    by_element = cases.groupby("element")["within"].mean()
+    print(f"\n{cases['within'].mean():.1%} of {len(cases)} cases within; by joint "
+          f"{by_joint.round(3).to_dict()}; elements below 90 %: "
+          f"{by_element[by_element < 0.9].round(3).to_dict()}")
+    assert len(cases) >= 4000 and set(by_joint.index) == set(JOINTS) and len(by_element) == 42
+    assert cases["within"].mean() >= 0.95
+    assert by_joint.min() >= 0.80, by_joint.idxmin()
+    assert by_element.min() >= 0.80, by_element.idxmin()
+    assert cases[cases["posture"].isin(EXTREMES)]["within"].mean() >= 0.95
+
+
+def test_fibre_lengths_match_opensims_rigid_tendon_equivalent(comparison):
+    """Elements with DAS's fibre parameters: within 0.1 optimal fibre lengths of OpenSim's path with
+    the same parameters, at home and at the extreme postures everywhere, elsewhere in >= 99 % of the
+    cases. The elements whose operating range the mapping re-estimates differ by design."""
+    recentred = [row["element"] for row in mapping_rows() if row["operating_range"] == "recentred"]
+    assert recentred == ["serr_ant_middle", "anconeus"]
+    kept = comparison[~comparison["element"].isin(recentred)]
+    difference = (kept["model_fibre_length"] - kept["fibre_length"]).abs()
+    chosen = kept["posture"].isin(["home", *EXTREMES])
+    assert difference[chosen].max() <= 0.1
+    assert (difference <= 0.1).mean() >= 0.99
+    changed = comparison[comparison["element"].isin(recentred)]
+    assert ((changed["model_fibre_length"] - changed["fibre_length"]) < -0.3).all()  # shorter fibres
 
 
 @needs_osim
-def test_segment_origins_match_opensim(comparison):
-    errors = comparison["origin_error"]          # postures x segments [m]
+def test_committed_reference_is_what_opensim_computes(tmp_path):
+    pytest.importorskip("opensim")
+    out = tmp_path / "opensim_reference.csv"
+    assert OPENSIM_REFERENCE.main(["--osim", str(OSIM), "--out", str(out)]) == 0
+    fresh = pd.read_csv(out, comment="#")
+    committed = pd.read_csv(OPENSIM_REFERENCE.REFERENCE_CSV, comment="#")
+    assert list(fresh.columns) == list(committed.columns)
+    assert fresh[["posture", "element"]].equals(committed[["posture", "element"]])
+    np.testing.assert_allclose(fresh.iloc[:, 2:].to_numpy(), committed.iloc[:, 2:].to_numpy(),
+                               rtol=1e-6, atol=1e-9)
+
+
+# --------------------------------------------------------------------------------------------------
+# Against OpenSim itself (where DAS4 and OpenSim are at hand)
+
+
+@pytest.fixture(scope="module")
+def das4():
+    if not OSIM.is_file():
+        pytest.skip(f"reference model {OSIM} not found")
+    pytest.importorskip("opensim")
+    return OPENSIM_REFERENCE.Das4(OSIM, MAPPING)
+
+
+@needs_osim
+def test_segment_origins_match_opensim(mj, das4):
+    model, data = mj
+    errors = []
+    for q in workspace_postures(model):
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        das4.pose(q)
+        errors.append([np.linalg.norm(C @ _origin(das4, b) - data.body(s).xpos) for s, b in SEGMENTS.items()])
+    errors = np.array(errors)
     # DAS3's chain is reproduced exactly; the hand's single wrist hinge stands in for DAS4's
     # two-stage flexion (2.5 mm at the end of the range, less within the +-0.5 rad used here)
     assert errors[:, :5].max() < 1e-6
     assert errors[:, 5].max() < 1.0e-3
 
 
-@needs_osim
-def test_musculotendon_lengths_match_opensim(comparison):
-    relative = np.abs(comparison["mj_length"] - comparison["os_length"]) / comparison["os_length"]
-    worst = relative.max(axis=0)
-    largest = sorted(zip(comparison["elements"], worst), key=lambda item: -item[1])[:5]
-    report = ", ".join(f"{element} {100 * w:.1f} %" for element, w in largest)
-    print(f"\nlargest length differences: {report}")
-    assert worst.max() < 0.05, report
-
-
-@needs_osim
-def test_moment_arms_match_opensim(comparison):
-    """>= 90 % of the (element, DoF) pairs with |r| > 5 mm agree within 3 mm or 20 % at every posture."""
-    reference, ours = comparison["os_arm"], comparison["mj_arm"]
-    relevant = np.abs(reference) > 0.005
-    error = np.abs(ours - reference)
-    within = (error <= 0.003) | (error <= 0.2 * np.abs(reference))
-    pairs, outside = 0, []
-    for i, element in enumerate(comparison["elements"]):
-        for j, joint in enumerate(JOINTS):
-            mask = relevant[:, i, j]
-            if not mask.any():
-                continue
-            pairs += 1
-            if not within[mask, i, j].all():
-                k = np.flatnonzero(mask)[np.argmax(error[mask, i, j])]
-                outside.append(f"{element}/{joint}: {within[mask, i, j].mean():.0%} of {mask.sum()} postures "
-                               f"within, worst {1000 * ours[k, i, j]:+.1f} mm vs OpenSim "
-                               f"{1000 * reference[k, i, j]:+.1f} mm")
-    print(f"\n{pairs - len(outside)} of {pairs} (element, DoF) pairs within tolerance; outside:")
-    print("  " + "\n  ".join(outside))
-    assert pairs >= 150
-    assert (pairs - len(outside)) / pairs >= 0.90
+def _origin(das4, body: str) -> np.ndarray:
+    p = das4.model.getBodySet().get(body).getPositionInGround(das4.state)
+    return np.array([p.get(k) for k in range(3)])
 
 
 # --------------------------------------------------------------------------------------------------

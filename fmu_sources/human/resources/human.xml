@@ -10,9 +10,9 @@
     <tendon width="0.002" rgba="0.8 0.1 0.1 1" />
   </default>
   <worldbody>
-    <geom name="wrap_serr_ant_upper_serr_ant" type="cylinder" size="0.0775957 0.2079" pos="-0.055332 -0.0557748 -0.0612683" quat="-0.346486 0.354693 0.352194 0.793788" />
-    <geom name="wrap_serr_ant_middle_serr_ant" type="cylinder" size="0.110035 0.2079" pos="-0.0257663 -0.0392089 -0.0863983" quat="-0.344461 0.150373 0.446396 0.812075" />
-    <geom name="wrap_serr_ant_lower_serr_ant" type="cylinder" size="0.0765741 0.2079" pos="-0.059304 -0.0688083 -0.137292" quat="-0.376964 -0.0149901 0.0938679 0.921337" />
+    <geom name="wrap_serr_ant_upper_serr_ant" type="sphere" size="0.0775957" pos="-0.055332 -0.0557748 -0.0612683" quat="-0.346486 0.354693 0.352194 0.793788" />
+    <geom name="wrap_serr_ant_middle_serr_ant" type="sphere" size="0.110035" pos="-0.0257663 -0.0392089 -0.0863983" quat="-0.344461 0.150373 0.446396 0.812075" />
+    <geom name="wrap_serr_ant_lower_serr_ant" type="sphere" size="0.0765741" pos="-0.059304 -0.0688083 -0.137292" quat="-0.376964 -0.0149901 0.0938679 0.921337" />
     <site name="thorax_ellipsoid" pos="-0.0591 0 -0.1486" type="ellipsoid" size="0.0944 0.147 0.2079" group="2" rgba="0.9 0.8 0.6 0.2" />
     <site name="side_serr_ant_upper_serr_ant" pos="-0.146564 -0.0939503 0.0583296" group="4" />
     <site name="side_serr_ant_middle_serr_ant" pos="-0.202027 -0.121669 0.0163799" group="4" />
@@ -80,8 +80,8 @@
           <geom name="wrap_ter_min_cyl" type="cylinder" size="0.015 0.05" pos="0.0044 -0.0054 -0.023" quat="0.00315359 0.998887 -0.0470138 -0.00203712" />
           <geom name="wrap_ter_lat_pec" type="cylinder" size="0.01 0.05" pos="0.0042 -0.0057 -0.073" quat="0.00357338 0.952683 -0.303942 -0.0011515" />
           <geom name="wrap_inf_sup_sub" type="sphere" size="0.0231" pos="0.0013 0.0017 0.0018" quat="-0.365446 -0.472382 0.428535 0.677984" />
-          <geom name="wrap_ECRL_Elbow_PT_ECRL" type="cylinder" size="0.033102 0.035" pos="-0.0100358 0.00985052 -0.293774" quat="0.517813 -0.270596 -0.419139 -0.69496" />
-          <geom name="wrap_FCR_Elbow_PT_ECRL" type="cylinder" size="0.02926 0.035" pos="-0.00921058 0.0116013 -0.284961" quat="-0.133532 0.744379 0.649809 0.0762747" />
+          <geom name="wrap_ECRL_Elbow_PT_ECRL" type="sphere" size="0.033102" pos="-0.0100358 0.00985052 -0.293774" quat="0.517813 -0.270596 -0.419139 -0.69496" />
+          <geom name="wrap_FCR_Elbow_PT_ECRL" type="sphere" size="0.02926" pos="-0.00921058 0.0116013 -0.284961" quat="-0.133532 0.744379 0.649809 0.0762747" />
           <site name="side_infra_cyl" pos="-0.0934284 0.0640954 -0.0229974" group="4" />
           <site name="side_ter_min_cyl" pos="-0.0951571 0.00399359 -0.0226227" group="4" />
           <site name="side_ECRL_Elbow_PT_ECRL" pos="0.0363048 -0.0115701 -0.251623" group="4" />
@@ -157,14 +157,14 @@
                 <inertial pos="-0.00394573 -0.00297569 -0.0484625" mass="0.5821" fullinertia="0.000494241 0.000591601 0.000193598 -2.22099e-05 1.82963e-05 -2.47985e-05" />
                 <joint name="RC_x" pos="0.00086396 0.00072362 0.00677283" axis="0.991782 -0.0365546 -0.122609" range="-1.22173 1.22173" damping="0.05" />
                 <site name="hand_grip" pos="0 0.025 -0.07" quat="0.707107 0 0.707107 0" size="0.01" group="2" rgba="0.1 0.8 0.1 1" />
-                <site name="ECRL_ECRL" pos="0.0165214 -0.0106804 0.004798" />
+                <site name="ECRL_ECRL" pos="0.0213305 -0.00614733 0.00872398" />
                 <site name="ECRL_p4" pos="0.01717 -0.00583 -0.02122" />
-                <site name="ECRB_ECRB" pos="0.00834441 -0.0143484 0.00507813" />
+                <site name="ECRB_ECRB" pos="0.0168583 -0.00899518 0.00908521" />
                 <site name="ECRB_p4" pos="0.005 -0.0085 -0.01136" />
                 <site name="ECU_p6" pos="-0.02251 0.00128 -0.01401" />
-                <site name="FCR_FCR" pos="-0.00129421 0.019917 0.0104555" />
+                <site name="FCR_FCR" pos="0.00293562 0.0184822 0.00158753" />
                 <site name="FCR_p3" pos="0.01124 0.00418 -0.01844" />
-                <site name="FCU_FCU" pos="-0.0165224 0.0182494 0.00263908" />
+                <site name="FCU_FCU" pos="-0.00961823 0.0132202 0.00885374" />
                 <site name="FCU_p4" pos="-0.02036 0.00752 -0.01765" />
               </body>
             </body>
@@ -207,7 +207,7 @@
       <geom geom="wrap_serr_ant_upper_serr_ant" sidesite="side_serr_ant_upper_serr_ant" />
       <site site="serr_ant_upper_p2" />
     </spatial>
-    <spatial name="serr_ant_middle" user="202 0.0845 0.0433961 0 10 1">
+    <spatial name="serr_ant_middle" user="202 0.0845 0.0433231 0 10 1">
       <site site="serr_ant_middle_p1" />
       <geom geom="wrap_serr_ant_middle_serr_ant" sidesite="side_serr_ant_middle_serr_ant" />
       <site site="serr_ant_middle_p2" />
@@ -263,8 +263,8 @@
     </spatial>
     <spatial name="subscap_upper" user="449 0.0676 0.059 0.0872665 10 1">
       <site site="subscap_upper_p1" />
-      <site site="subscap_upper_p2" />
       <geom geom="wrap_inf_sup_sub" />
+      <site site="subscap_upper_p2" />
       <site site="subscap_upper_p3" />
     </spatial>
     <spatial name="subscap_lower" user="982 0.0765 0.04 0 10 1">
