@@ -1070,18 +1070,26 @@ def conoid_rest_length(home: HomeGeometry) -> float:
                                 - home.world("scapula", CONOID_SCAPULA)))
 
 
-def main(argv: list | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def source_arguments(argv: list | None, description: str, out: Path, what: str):
+    """The --osim, --mapping and --out arguments of the model's scripts; None, after a message, if
+    an input file is missing."""
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--osim", type=Path, default=DEFAULT_OSIM, help="DAS4 OpenSim model (das4_v4.osim)")
     parser.add_argument("--mapping", type=Path, default=HERE / "muscle_mapping.csv",
                         help="muscle mapping table")
-    parser.add_argument("--out", type=Path, default=HERE / "resources" / "human.xml",
-                        help="MJCF file to write")
+    parser.add_argument("--out", type=Path, default=out, help=f"{what} to write")
     args = parser.parse_args(argv)
     for path in (args.osim, args.mapping):
         if not path.is_file():
             print(f"error: {path} not found", file=sys.stderr)
-            return 2
+            return None
+    return args
+
+
+def main(argv: list | None = None) -> int:
+    args = source_arguments(argv, __doc__.splitlines()[0], HERE / "resources" / "human.xml", "MJCF file")
+    if args is None:
+        return 2
     try:
         text = convert(args.osim, args.mapping)
         mujoco.MjModel.from_xml_string(text)   # the output must compile

@@ -14,7 +14,6 @@ element's path are left out of OpenSim's too.
 
 from __future__ import annotations
 
-import argparse
 import csv
 import math
 import sys
@@ -125,17 +124,9 @@ def write(rows: list[dict], path: Path) -> None:
 
 
 def main(argv: list | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--osim", type=Path, default=convert_osim.DEFAULT_OSIM,
-                        help="DAS4 OpenSim model (das4_v4.osim)")
-    parser.add_argument("--mapping", type=Path, default=HERE / "muscle_mapping.csv",
-                        help="muscle mapping table")
-    parser.add_argument("--out", type=Path, default=REFERENCE_CSV, help="CSV file to write")
-    args = parser.parse_args(argv)
-    for path in (args.osim, args.mapping):
-        if not path.is_file():
-            print(f"error: {path} not found", file=sys.stderr)
-            return 2
+    args = convert_osim.source_arguments(argv, __doc__.splitlines()[0], REFERENCE_CSV, "CSV file")
+    if args is None:
+        return 2
     try:
         import opensim  # noqa: F401  (the test extra)
     except ImportError:

@@ -181,6 +181,13 @@ def test_committed_reference_is_what_opensim_computes(tmp_path):
                                rtol=1e-6, atol=1e-9)
 
 
+def test_reference_script_reports_a_missing_model(tmp_path, capsys):
+    out = tmp_path / "reference.csv"
+    assert OPENSIM_REFERENCE.main(["--osim", str(tmp_path / "missing.osim"), "--out", str(out)]) == 2
+    assert "missing.osim not found" in capsys.readouterr().err
+    assert not out.exists()
+
+
 # --------------------------------------------------------------------------------------------------
 # Against OpenSim itself (where DAS4 and OpenSim are at hand)
 
