@@ -410,6 +410,14 @@ def _hand_members(model: OsimModel) -> dict:
     return members
 
 
+def _wrist_stages(model: OsimModel) -> tuple:
+    """DAS4's radiocarpal and midcarpal joints and their flexion rotations."""
+    radiocarpal = next(j for j in model.joints.values() if j.child == HAND_ROOT)
+    midcarpal = next(j for j in model.joints.values() if j.parent == HAND_ROOT and j.child == HAND_FRAME)
+    first = next(r for r in radiocarpal.rotations if r.coordinate == WRIST_COORDINATE)
+    return radiocarpal, midcarpal, first, midcarpal.rotations[-1]
+
+
 def _wrist_hinge(model: OsimModel, to_palm: Frame) -> Hinge:
     """One hinge for DAS4's two-stage wrist flexion.
 
@@ -419,10 +427,7 @@ def _wrist_hinge(model: OsimModel, to_palm: Frame) -> Hinge:
     rate is 0.985 of DAS4's, and the hand's orientation differs from DAS4's by less than 4 deg over
     the full +-70 deg range (docs/human_model.md).
     """
-    radiocarpal = next(j for j in model.joints.values() if j.child == HAND_ROOT)
-    midcarpal = next(j for j in model.joints.values() if j.parent == HAND_ROOT and j.child == HAND_FRAME)
-    first = next(r for r in radiocarpal.rotations if r.coordinate == WRIST_COORDINATE)
-    second = midcarpal.rotations[-1]
+    radiocarpal, midcarpal, first, second = _wrist_stages(model)
     for joint, rotation in ((radiocarpal, first), (midcarpal, second)):
         for other in joint.rotations:
             if other is not rotation and joint.coordinates.get(other.coordinate, (0.0,))[0] != 0.0:
@@ -478,7 +483,7 @@ class TwoStageWrist:
     def palm(self, flexion: float) -> Frame:
         """DAS4's palm in the radius frame."""
         turn = Frame(np.zeros(3), _axis_rotation(self.midcarpal_axis, self.midcarpal_rate * flexion))
-        return self.row(flexion) * Frame(self.midcarpal.pos, self.midcarpal.rot) * turn
+        return self.row(flexion) * self.midcarpal * turn
 
     def model_hand(self, flexion: float) -> Frame:
         """The model's hand (one hinge) in the radius frame."""
@@ -523,10 +528,7 @@ class TwoStageWrist:
 
 def two_stage_wrist(model: OsimModel, hand: Segment) -> TwoStageWrist:
     """DAS4's two wrist stages and the model's hinge (see _wrist_hinge)."""
-    radiocarpal = next(j for j in model.joints.values() if j.child == HAND_ROOT)
-    midcarpal = next(j for j in model.joints.values() if j.parent == HAND_ROOT and j.child == HAND_FRAME)
-    first = next(r for r in radiocarpal.rotations if r.coordinate == WRIST_COORDINATE)
-    second = midcarpal.rotations[-1]
+    radiocarpal, midcarpal, first, second = _wrist_stages(model)
     return TwoStageWrist(radiocarpal.parent_offset * radiocarpal.child_offset.inverse(), first.axis, first.slope,
                          midcarpal.parent_offset * midcarpal.child_offset.inverse(), second.axis,
                          second.slope * model.couplings[second.coordinate][1], hand.frame, hand.hinges[0])
@@ -654,8 +656,9 @@ def tendon_path(element: Element, model: OsimModel, frames: dict) -> TendonPath:
 # wrist retinacula of DAS4) becomes a via point where the path threads its few-millimetre hole in
 # the home posture (torus_via_point). Ellipsoids have no MuJoCo counterpart: each tendon gets its
 # own sphere, on the circle fitted to the ellipsoid where that tendon runs over it in the home
-# posture (fit_ellipsoid_section). Every wrap acts on the path segment that passes closest to the object
-# in the home posture.
+# posture (fit_ellipsoid_section). Every wrap acts on the path segment that passes closest to the
+# object in the home posture, among the segments that move against it (_closest_segment). The
+# carpal retinacula become via points on the hand fitted to DAS4's two-stage wrist (TwoStageWrist).
 
 
 @dataclass
