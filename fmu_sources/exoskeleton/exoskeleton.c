@@ -230,7 +230,9 @@ fmi2Status model_step(Instance *inst, double h) {
     if (inst->step_begins) mujoco_port_begin(&x->mj, &x->handle);
     applied_forces(inst, x, h, inst->v.K_Ec, inst->v.D_Ec, inst->v.v_Hc);
     const double *K[] = {inst->v.K_Ec}, *D[] = {inst->v.D_Ec};
-    return mujoco_step_implicit(inst, &x->mj, h, &x->handle, K, D, 1) ? fmi2OK : fmi2Error;
+    if (!mujoco_step_implicit(inst, &x->mj, h, &x->handle, K, D, 1)) return fmi2Error;
+    mujoco_port_step_done(&x->mj, &x->handle, inst->v.K_Ec, inst->v.D_Ec, NULL, h);
+    return fmi2OK;
 }
 
 /* ---- joint steps (fmu.h): the coupling port at E_c is the caller's ----------------------------- */
@@ -250,7 +252,15 @@ fmi2Status model_joint_system(Instance *inst, double h, double *A, double *b, do
 /* The exoskeleton has no constraints of MuJoCo's: its accelerations are y (so y is also what it
  * took), the force is in them. */
 fmi2Status model_joint_finish(Instance *inst, double h, double *y, const double *force) {
-    return mujoco_implicit_finish(inst, &exo(inst)->mj, y) ? fmi2OK : fmi2Error;
+    Exoskeleton *x = exo(inst);
+    double dF[6];
+    if (!mujoco_port_joint_change(&x->mj, &x->handle, force, dF)) {
+        log_error(inst, "t = %g s: the handle's Jacobian is singular", inst->time);
+        return fmi2Error;
+    }
+    if (!mujoco_implicit_finish(inst, &x->mj, y)) return fmi2Error;
+    mujoco_port_step_done(&x->mj, &x->handle, MUJOCO_NO_PORT_LAW, MUJOCO_NO_PORT_LAW, dF, h);
+    return fmi2OK;
 }
 
 fmi2Status model_outputs(Instance *inst) {
@@ -268,6 +278,7 @@ fmi2Status model_outputs(Instance *inst) {
     spring_torque(x, x->mj.m->tendon_stiffness[x->spring], v->tau_s);
     mujoco_site_pose(&x->mj, x->handle_site, v->handle_pose);
     mujoco_site_twist(&x->mj, x->handle_site, v->handle_twist);
+    mujoco_port_applied(&x->handle, v->F_Ec, v->F_Ec_applied);
     mujoco_site_pose(&x->mj, x->tool_site, v->tool_pose);
     mujoco_site_twist(&x->mj, x->tool_site, v->tool_twist);
     double limits[EXO_DOF] = {0};

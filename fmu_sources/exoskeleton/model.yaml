@@ -247,6 +247,13 @@ variables:
     shape: 6
     unit: "1"
     description: twist of E_c (linear velocity m/s, angular velocity rad/s; world frame)
+  - name: F_Ec_applied
+    causality: output
+    shape: 6
+    unit: "1"
+    description: >-
+      mean wrench the coupling port applied at E_c over the last step (force N, moment N m; world
+      frame): F_Ec with the port's implicit change within the step, what the power bond measures
   - name: tool_pose
     causality: output
     shape: 7

@@ -582,10 +582,15 @@ static void begin_step(Instance *inst, Human *h, double dt, PortLaw port, double
  * or NULL) makes MuJoCo's own step take the implicit terms; then the controller's state. The
  * joint limits act in MuJoCo's step, so the accelerations it takes differ from y where a limit
  * engages: they are returned in taken (or NULL). */
-static fmi2Status finish_step(Instance *inst, Human *h, double dt, const double y[NQ],
-                              const double *force, double *taken) {
+static fmi2Status finish_step(Instance *inst, Human *h, double dt, PortLaw port,
+                              const double y[NQ], const double *force, double *taken) {
     mjModel *m = h->mj.m;
     mjData *d = h->mj.d;
+    double dF[6];
+    if (force && !mujoco_port_joint_change(&h->mj, &h->hand, force, dF)) {
+        log_error(inst, "t = %g s: the hand's Jacobian is singular", d->time);
+        return fmi2Error;
+    }
     for (int i = 0; i < NQ; i++) {
         for (int j = 0; j < NQ; j++) d->qfrc_applied[i] += dt * h->implicit.B[i][j] * y[j];
         if (force) d->qfrc_applied[i] += force[i];
@@ -593,6 +598,7 @@ static fmi2Status finish_step(Instance *inst, Human *h, double dt, const double 
     double qvel_old[NQ];
     mju_copy(qvel_old, d->qvel, NQ);
     mj_step2(m, d);
+    mujoco_port_step_done(&h->mj, &h->hand, port.K, port.D, force ? dF : NULL, dt);
     h->kinematics_current = h->plant_current = false;
     /* The limits' force acts with the step's mean velocity (as the kinetic energy sees it). */
     for (int j = 0; j < NQ; j++)
@@ -609,13 +615,14 @@ static fmi2Status finish_step(Instance *inst, Human *h, double dt, const double 
 fmi2Status model_step(Instance *inst, double dt) {
     Human *h = inst->model;
     double A[NQ * NQ], y[NQ];
-    begin_step(inst, h, dt, (PortLaw){inst->v.K_Hc, inst->v.D_Hc}, A, y);
+    PortLaw port = {inst->v.K_Hc, inst->v.D_Hc};
+    begin_step(inst, h, dt, port, A, y);
     if (!solve_linear(NQ, A, y)) {
         log_error(inst, "the implicit step is singular at t = %g s (reduce internal_step)",
                   h->mj.d->time);
         return fmi2Error;
     }
-    return finish_step(inst, h, dt, y, NULL, NULL);
+    return finish_step(inst, h, dt, port, y, NULL, NULL);
 }
 
 /* ---- joint steps (fmu.h): the coupling port at H_c is the caller's ----------------------------- */
@@ -631,7 +638,8 @@ fmi2Status model_joint_system(Instance *inst, double dt, double *A, double *b, d
 }
 
 fmi2Status model_joint_finish(Instance *inst, double dt, double *y, const double *force) {
-    return finish_step(inst, inst->model, dt, y, force, y);
+    return finish_step(inst, inst->model, dt,
+                       (PortLaw){MUJOCO_NO_PORT_LAW, MUJOCO_NO_PORT_LAW}, y, force, y);
 }
 
 /* ---- outputs --------------------------------------------------------------------------------- */
@@ -668,6 +676,7 @@ fmi2Status model_outputs(Instance *inst) {
     mju_copy(v->qd_H, d->qvel, NQ);
     mujoco_site_pose(&h->mj, h->hand_site, v->hand_pose);
     mujoco_site_twist(&h->mj, h->hand_site, v->hand_twist);
+    mujoco_port_applied(&h->hand, v->F_Hc, v->F_Hc_applied);
     for (int i = 0; i < NM; i++) {
         v->l_M[i] = d->ten_length[i];
         v->ld_M[i] = d->ten_velocity[i];

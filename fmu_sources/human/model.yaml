@@ -245,6 +245,13 @@ variables:
     shape: 6
     unit: "1"
     description: twist of H_c (linear velocity m/s, angular velocity rad/s; world frame)
+  - name: F_Hc_applied
+    causality: output
+    shape: 6
+    unit: "1"
+    description: >-
+      mean wrench the coupling port applied at H_c over the last step (force N, moment N m; world
+      frame): F_Hc with the port's implicit change within the step, what the power bond measures
   - name: u
     causality: output
     shape: 42

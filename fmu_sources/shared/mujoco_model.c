@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "linear.h"
 #include "mujoco_model.h"
 
 #define STATE_SIGNATURE mjSTATE_INTEGRATION
@@ -77,6 +78,8 @@ void mujoco_port_begin(const MujocoModel *mj, MujocoPort *port) {
     memcpy(port->pos0, mj->d->site_xpos + 3 * port->site, sizeof port->pos0);
     memcpy(port->mat0, mj->d->site_xmat + 9 * port->site, sizeof port->mat0);
     mujoco_site_twist(mj, port->site, port->twist0);
+    memset(port->applied, 0, sizeof port->applied);
+    port->applied_time = 0;
 }
 
 /* Displacement of the site since the port began: translation and rotation vector (world). */
@@ -89,15 +92,43 @@ static void port_displacement(const MujocoModel *mj, const MujocoPort *port, dou
     mju_quat2Vel(dx + 3, quat, 1.0);
 }
 
-void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const double F_in[6],
+void mujoco_port_wrench(const MujocoModel *mj, MujocoPort *port, const double F_in[6],
                         const double K[6], const double D[6], const double partner_twist[6],
                         double h, double F[6]) {
-    double dx[6], twist[6], ahead = mj->d->time + h - port->t0;
+    double dx[6], ahead = mj->d->time + h - port->t0;
     port_displacement(mj, port, dx);
     if (partner_twist)
         for (int i = 0; i < 6; i++) dx[i] -= partner_twist[i] * ahead;
-    mujoco_site_twist(mj, port->site, twist);
-    for (int i = 0; i < 6; i++) F[i] = F_in[i] - K[i] * dx[i] - D[i] * (twist[i] - port->twist0[i]);
+    mujoco_site_twist(mj, port->site, port->step_twist);
+    for (int i = 0; i < 6; i++)
+        F[i] = F_in[i] - K[i] * dx[i] - D[i] * (port->step_twist[i] - port->twist0[i]);
+    memcpy(port->step_wrench, F, sizeof port->step_wrench);
+}
+
+void mujoco_port_step_done(const MujocoModel *mj, MujocoPort *port, const double K[6],
+                           const double D[6], const double dF[6], double h) {
+    double v[6];
+    mujoco_site_twist(mj, port->site, v);
+    for (int i = 0; i < 6; i++) {
+        double F = port->step_wrench[i] - K[i] * h * v[i] - D[i] * (v[i] - port->step_twist[i]);
+        port->applied[i] += h * (F + (dF ? dF[i] : 0));
+    }
+    port->applied_time += h;
+}
+
+void mujoco_port_applied(const MujocoPort *port, const double F_in[6], double F[6]) {
+    for (int i = 0; i < 6; i++)
+        F[i] = port->applied_time > 0 ? port->applied[i] / port->applied_time : F_in[i];
+}
+
+bool mujoco_port_joint_change(const MujocoModel *mj, const MujocoPort *port, const double *force,
+                              double dF[6]) {
+    const int nv = mj->m->nv;
+    double J[6 * nv], JJt[36];
+    mj_jacSite(mj->m, mj->d, J, J + 3 * nv, port->site);
+    mju_mulMatMatT(JJt, J, J, 6, nv, 6);
+    mju_mulMatVec(dF, J, force, 6, nv);
+    return solve_linear(6, JJt, dF);
 }
 
 const double MUJOCO_NO_PORT_LAW[6] = {0};

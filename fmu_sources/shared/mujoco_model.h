@@ -55,6 +55,10 @@ typedef struct {
     double pos0[3];      /* site pose and twist at the start of the communication step */
     double mat0[9];
     double twist0[6];
+    double step_wrench[6]; /* the wrench at the start of the current internal step, */
+    double step_twist[6];  /* and the site's twist then */
+    double applied[6];     /* the integral of the wrench applied since the port began, */
+    double applied_time;   /* over this time */
 } MujocoPort;
 
 /* Remember the site's pose and twist (call at the first internal step of a communication step;
@@ -64,9 +68,26 @@ void mujoco_port_begin(const MujocoModel *mj, MujocoPort *port);
 /* The wrench to apply in the internal step of length h starting now, with the partner predicted
  * to its pose at the step's end: F_in - K (dx - v_p (t + h - t0)) - D dv (partner_twist v_p may be
  * NULL: the partner is then held at its pose of the communication point). */
-void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const double F_in[6],
+void mujoco_port_wrench(const MujocoModel *mj, MujocoPort *port, const double F_in[6],
                         const double K[6], const double D[6], const double partner_twist[6],
                         double h, double F[6]);
+
+/* After an internal step of length h: add the wrench the port applied in it to its mean over the
+ * communication step. Implicit Euler takes the port's law at the step's end,
+ *   F = F_start - K h v - D (v - v_start) + dF,
+ * v the site's twist after the step (through the Jacobian of the step's start while MuJoCo has not
+ * recomputed the kinematics, of its end otherwise: the same to first order), K, D the law the step
+ * used, dF the change a joint step's caller solved for (mujoco_port_joint_change; NULL: none). */
+void mujoco_port_step_done(const MujocoModel *mj, MujocoPort *port, const double K[6],
+                           const double D[6], const double dF[6], double h);
+
+/* The mean wrench the port applied since it began, or F_in if no step has ended since. */
+void mujoco_port_applied(const MujocoPort *port, const double F_in[6], double F[6]);
+
+/* The wrench change dF of a joint step from the generalized force J^T dF its caller hands over
+ * (least squares, J the site's Jacobian at the current kinematics); false if J is singular. */
+bool mujoco_port_joint_change(const MujocoModel *mj, const MujocoPort *port, const double *force,
+                              double dF[6]);
 
 /* One semi-implicit Euler step of length h in which joint damping and the ports' K and D act
  * implicitly. Before: positions and velocities computed for the current state (mj_step1) and

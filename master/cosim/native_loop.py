@@ -184,9 +184,8 @@ class _Plan:
                 self.operations.append((_OP_STEP, network.names.index(fmu)))
         else:
             self._joint_schedule(system, network)
-        for bond in network.bonds:  # as _BondMeter.measure: both outputs after the steps
-            self.operations += [(_OP_GET, self._port(bond.force_port)),
-                                (_OP_GET, self._port(bond.velocity_port))]
+        for bond in network.bonds:  # as _BondMeter.measure: its outputs after the steps
+            self.operations += [(_OP_GET, self._port(port)) for port in bond.ports()]
         record_ports = [self._port(source if isinstance(source, RealPort) else
                                    IntegerPort(source[0], source[1].variable))
                         for source in recorder.sources()]

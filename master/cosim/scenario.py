@@ -64,6 +64,7 @@ class PowerBondSpec(_Strict):
 
     force: str
     velocity: str
+    applied: str | None = None
 
 
 class InitialCopySpec(_Strict):
@@ -331,6 +332,7 @@ class Bond:
 
     force: Wire             # coupling output -> receiving side's input
     velocity: Wire          # receiving side's output -> coupling input
+    applied: Port | None = None  # the side's output of the wrench it applied (None: the input)
 
     @property
     def label(self) -> str:
@@ -624,13 +626,14 @@ class _Binder:
 
     def bonds(self, wires: list[Wire]) -> list[Bond]:
         given = self.scenario.power_bonds
-        specs = [(b.force, b.velocity) for b in given] if given is not None else \
-            [(b.force, b.velocity) for b in topology.present(topology.POWER_BONDS, set(self.interfaces))]
+        specs = [(b.force, b.velocity, b.applied) for b in given] if given is not None else \
+            [(b.force, b.velocity, b.applied)
+             for b in topology.present(topology.POWER_BONDS, set(self.interfaces))]
         by_source = {}
         for w in wires:
             by_source.setdefault(str(w.source), []).append(w)
         bonds = []
-        for i, (force, velocity) in enumerate(specs):
+        for i, (force, velocity, applied) in enumerate(specs):
             place = f"power_bonds[{i}]"
             f_port = self.port(force, place, ("output",), "a power bond's force is an output")
             v_port = self.port(velocity, place, ("output",), "a power bond's velocity is an output")
@@ -644,7 +647,13 @@ class _Binder:
             if f_port.variable.size != v_port.variable.size:
                 self.fail(place, f"{force} has {f_port.variable.size} elements, {velocity} "
                                  f"{v_port.variable.size}: force and velocity must pair up")
-            bonds.append(Bond(f_wire, v_wire))
+            a_port = None
+            if applied is not None:
+                a_port = self.port(applied, place, ("output",), "a power bond's applied force is an output")
+                if a_port.fmu != v_port.fmu or a_port.variable.size != f_port.variable.size:
+                    self.fail(place, f"{applied} must be an output of {v_port.fmu} with "
+                                     f"{f_port.variable.size} elements, the force it applied")
+            bonds.append(Bond(f_wire, v_wire, a_port))
         return bonds
 
     def copies(self) -> list[Copy]:

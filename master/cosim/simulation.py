@@ -77,7 +77,7 @@ class Network:
         self._plans = {fmu: self._plan(fmu) for fmu in self.names}
         self._version = {n: 0 for n in self.names}
         self._tables_due: set[str] = set()
-        self.bonds = [_BondMeter(b.force, b.velocity, self) for b in system.bonds]
+        self.bonds = [_BondMeter(b.force, b.velocity, b.applied, self) for b in system.bonds]
         self.bond_residual = [0.0] * len(self.bonds)   # W, coupling side minus receiving side
         self.bond_exchanged = [0.0] * len(self.bonds)  # W, as the coupling computed it
         self.step_time = {n: 0.0 for n in self.names}
@@ -217,21 +217,32 @@ class Network:
 
 
 class _BondMeter:
-    """Reads the two sides of one power bond: P_coupling = F_out · v_held, P_side = F_held · v_out."""
+    """Reads the two sides of one power bond: P_coupling = F_out · v_held, P_side = F_side · v_out,
+    F_side the wrench the side applied (its ``applied`` output) or else the one it was given."""
 
-    def __init__(self, force: Wire, velocity: Wire, network: Network):
+    def __init__(self, force: Wire, velocity: Wire, applied: Port | None, network: Network):
         self.force_out = np.zeros(force.source.variable.size)
         self.velocity_out = np.zeros(velocity.source.variable.size)
         self.force_port = network.instances[force.source.fmu].real_port(
             force.source.variable.vrs, self.force_out)
         self.velocity_port = network.instances[velocity.source.fmu].real_port(
             velocity.source.variable.vrs, self.velocity_out)
-        self.force_held = network.inputs[network.slice_of(force)]
         self.velocity_held = network.inputs[network.slice_of(velocity)]
+        self.applied_port = None
+        if applied is None:
+            self.force_held = network.inputs[network.slice_of(force)]
+        else:
+            self.force_held = np.zeros(applied.variable.size)
+            self.applied_port = network.instances[applied.fmu].real_port(
+                applied.variable.vrs, self.force_held)
+
+    def ports(self) -> list:
+        """The outputs a measurement reads."""
+        return [self.force_port, self.velocity_port] + ([self.applied_port] if self.applied_port else [])
 
     def measure(self) -> tuple[float, float]:
-        self.force_port.get()
-        self.velocity_port.get()
+        for port in self.ports():
+            port.get()
         coupling = float(self.force_out @ self.velocity_held)
         side = float(self.force_held @ self.velocity_out)
         return coupling, coupling - side

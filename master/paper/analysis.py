@@ -190,3 +190,20 @@ def drilling_windows(run: Run) -> list[tuple[float, float]]:
     if on[-1]:
         ends.append(t[-1])
     return list(zip(starts, ends))
+
+
+# ---- saturation and passive force ---------------------------------------------------------------
+
+SATURATED = 0.99
+"""An activation at or above this is saturated (the muscle-force loop of eq. 9 cannot raise it)."""
+
+
+def saturated_share(run: Run) -> np.ndarray:
+    """Share of the recorded samples at which each muscle's u >= SATURATED (0..1, per muscle)."""
+    return np.mean(run.vector("human.u") >= SATURATED, axis=0)
+
+
+def peak_passive_force(run: Run) -> np.ndarray:
+    """Largest passive force F_M(u = 0) per muscle over the run [N]: F_M - u Ψ, the force the
+    fibres carry beyond the active part (eq. 4, Ψ = ∂F_M/∂u)."""
+    return np.max(run.vector("human.F_M") - run.vector("human.u") * run.vector("human.Psi"), axis=0)

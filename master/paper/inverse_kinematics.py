@@ -12,11 +12,15 @@ steps with the joint limits as bounds):
 
     |w_p (x(q) - x_d)|² + |w_o log(R(q) R_d^T)|² + |P (q - q_home)|² + |w_s ρ(q)|²
 
-  within the joint limits: x, R the position and orientation of the hand site (H_c), P a diagonal
-  posture weight (strong on the shoulder girdle SC/AC so that the clavicle and scapula stay near
-  their home posture, weak on the arm), and ρ the distances of the scapula points TS and AI from the
-  thorax ellipsoid (the scapulothoracic gliding plane of the DAS3 model,
-  reference/human_model_facts.md).
+    + |w_r γ(q)|² + |w_c max(0, L(q) - L_0)|²
+
+  within the joint limits: x, R the position and orientation of the hand site (H_c), P a small
+  diagonal posture weight, ρ the distances of the scapula points TS and AI from the thorax
+  ellipsoid (the scapulothoracic gliding plane of the DAS3 model), γ the girdle's deviation from
+  the scapulohumeral rhythm of de Groot & Brand (2001) (master/paper/shoulder_rhythm.py), and L the
+  length of the conoid ligament, which the plant makes a tension-only spring of rest length L_0
+  (docs/human_fmu.md): the IK keeps both constraints the plant enforces and moves the clavicle and
+  the scapula with the humerus as people do.
 
 In both the posture term makes the minimiser unique, so it is a smooth function of the target and does
 not depend on the previous sample, which serves only as the starting guess: the joint trajectory is
@@ -37,17 +41,24 @@ import mujoco
 import numpy as np
 from scipy.optimize import lsq_linear
 
+from master.paper.shoulder_rhythm import ShoulderRhythm
+
 HAND_SITE = "hand_grip"
 HANDLE_SITE = "handle"
 HOME_KEY = "home"
 SCAPULA_SITES = ("TS", "AI")
 THORAX_ELLIPSOID = "thorax_ellipsoid"
+CONOID_SITES = ("conoid_clavicle", "conoid_scapula")
+CONOID_REST_LENGTH = "conoid_rest_length"
 
 
 def _default_posture_weights() -> dict[str, float]:
-    # Per joint group (the joint name up to "_"), in metres of hand error per radian: turning a
-    # girdle joint by 0.1 rad costs as much as missing the target by 1 cm, an arm joint 0.5 mm.
-    return {"SC": 0.1, "AC": 0.1, "GH": 0.005, "EL": 0.005, "PS": 0.005, "RC": 0.005}
+    # Per joint group (the joint name up to "_"), in metres of hand error per radian: turning an arm
+    # or AC joint by 0.1 rad costs as much as missing the target by 0.5 mm, an SC joint 5 mm. The
+    # girdle follows the rhythm term; the rhythm leaves the clavicle's axial rotation SC_x almost
+    # free (contact and conoid alone fix it, weakly), and without the SC weight the IK turns it by
+    # large angles that hardly any muscle controls.
+    return {"SC": 0.05, "AC": 0.005, "GH": 0.005, "EL": 0.005, "PS": 0.005, "RC": 0.005}
 
 
 @dataclass(frozen=True)
@@ -60,8 +71,14 @@ class IkWeights:
     """Hand orientation error, per radian: 0.1 rad weighs as much as 1 cm."""
     posture: dict[str, float] = field(default_factory=_default_posture_weights)
     """Deviation from the home posture, per radian, by joint group (SC, AC, GH, EL, PS, RC)."""
-    scapula: float = 1.0
-    """Distance of TS and AI from the thorax ellipsoid, per metre (0: no scapula term)."""
+    scapula: float = 10.0
+    """Distance of TS and AI from the thorax ellipsoid, per metre (0: no scapula term): 0.1 mm
+    weighs as much as 1 mm of hand error, so the scapula glides on the thorax."""
+    rhythm: float = 0.1
+    """Deviation of the clavicle and scapula angles from the scapulohumeral rhythm, per radian:
+    0.1 rad weighs as much as 1 cm (0: no rhythm term)."""
+    conoid: float = 10.0
+    """Stretch of the conoid ligament beyond its rest length, per metre (0: no conoid term)."""
     damping: float = 1e-3
     """Initial damping λ of the least-squares steps [m/rad]; adapted while iterating."""
 
@@ -102,6 +119,9 @@ class HandIk:
         self.posture = np.array([_group_weight(name, weights.posture) for name in self.joint_names])
         self.scapula = [_site_id(m, s, model_path) for s in SCAPULA_SITES] if weights.scapula else []
         self.ellipsoid = _site_id(m, THORAX_ELLIPSOID, model_path) if weights.scapula else None
+        self.rhythm = ShoulderRhythm(m, self.q_home) if weights.rhythm else None
+        self.conoid = ([_site_id(m, s, model_path) for s in CONOID_SITES], _conoid_rest_length(m, model_path)) \
+            if weights.conoid else None
 
     # ---- kinematics -----------------------------------------------------------------------------
 
@@ -149,7 +169,31 @@ class HandIk:
             mujoco.mj_jacSite(self.model, self.data, jac_site, None, site)
             rows.append(np.array([w.scapula * distance]))
             jacobians.append(w.scapula * (gradient @ jac_site)[None, :])
+        if self.conoid:
+            stretch, gradient = self._conoid_stretch()
+            rows.append(np.array([w.conoid * max(0.0, stretch)]))
+            jacobians.append(w.conoid * (stretch > 0) * gradient[None, :])
+        if self.rhythm:
+            deviation, jacobian = self.rhythm.deviation_jacobian(q)
+            rows.append(w.rhythm * deviation)
+            jacobians.append(w.rhythm * jacobian)
         return np.concatenate(rows), np.vstack(jacobians)
+
+    def conoid_stretch(self, q: np.ndarray) -> float:
+        """Length of the conoid ligament beyond its rest length [m] (negative: slack)."""
+        self._kinematics(q)
+        return self._conoid_stretch()[0]
+
+    def _conoid_stretch(self) -> tuple[float, np.ndarray]:
+        """L - L_0 of the current kinematics and its gradient dL/dq."""
+        (a, b), rest = self.conoid
+        nv = self.model.nv
+        jac_a, jac_b = np.zeros((3, nv)), np.zeros((3, nv))
+        mujoco.mj_jacSite(self.model, self.data, jac_a, None, a)
+        mujoco.mj_jacSite(self.model, self.data, jac_b, None, b)
+        x = self.data.site_xpos[b] - self.data.site_xpos[a]
+        length = float(np.linalg.norm(x))
+        return length - rest, (x / length) @ (jac_b - jac_a)
 
     # ---- solving --------------------------------------------------------------------------------
 
@@ -344,6 +388,13 @@ def _site_id(model: mujoco.MjModel, name: str, path) -> int:
     if site < 0:
         raise ValueError(f"{path}: no site {name!r}")
     return site
+
+
+def _conoid_rest_length(model: mujoco.MjModel, path) -> float:
+    numeric = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, CONOID_REST_LENGTH)
+    if numeric < 0:
+        raise ValueError(f"{path}: no <numeric> {CONOID_REST_LENGTH!r} (the conoid ligament's)")
+    return float(model.numeric_data[model.numeric_adr[numeric]])
 
 
 def _group_weight(joint: str, weights: dict[str, float]) -> float:

@@ -28,12 +28,15 @@ class PowerBond:
     """A force/velocity port: ``force`` is a coupling output, ``velocity`` the receiving side's output.
 
     The coupling computes the power it delivers as force · velocity with the velocity it was given;
-    the receiving side takes in force · velocity with the force it was given (its input) and its own
-    velocity. The difference between the two is the power residual of a non-iterative coupling.
+    the receiving side takes in force · velocity with its own velocity and the force it applied:
+    ``applied``, its output of the mean wrench over the step (an implicit port changes the wrench
+    within the step), or without it the force it was given (its input). The difference between the
+    two is the power residual of a non-iterative coupling.
     """
 
     force: str
     velocity: str
+    applied: str | None = None
 
     @property
     def fmus(self) -> tuple[str, str]:
@@ -71,10 +74,11 @@ CONNECTIONS: tuple[Link, ...] = (
     Link("process.F_Ee", "exoskeleton.F_Ee"),
 )
 
-# The two ports of the coupling spring (eq. 12): wrench on the hand H_c, wrench on the handle E_c.
+# The two ports of the coupling spring (eq. 12): wrench on the hand H_c, wrench on the handle E_c,
+# each side integrating it implicitly and reporting what it applied.
 POWER_BONDS: tuple[PowerBond, ...] = (
-    PowerBond("coupling.F_Hc", "human.hand_twist"),
-    PowerBond("coupling.F_Ec", "exoskeleton.handle_twist"),
+    PowerBond("coupling.F_Hc", "human.hand_twist", "human.F_Hc_applied"),
+    PowerBond("coupling.F_Ec", "exoskeleton.handle_twist", "exoskeleton.F_Ec_applied"),
 )
 
 # The exoskeleton starts with its handle at the human hand, so the coupling spring starts relaxed.
