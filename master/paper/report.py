@@ -3,6 +3,9 @@
 PNG figures equivalent to the paper's (Kuehn et al. 2018):
 
 - ``fig06_coupling_stiffness.png``: offset H_c - E_c over time and its peak vs. the coupling stiffness;
+- ``fig06_paper_y.png``: Fig. 6 as the paper plots it, y of H_c and of E_c over time per stiffness;
+- ``fig_scapulohumeral_rhythm.png``: the scapula's upward rotation against humeral elevation, of the
+  demonstration and the main run, beside the slope of de Groot & Brand (2001);
 - ``fig08_pca.png``: explained variance and reconstruction error of the synergies for s = 1..12;
 - ``fig09_latent_tracking.png``: q_L desired and simulated, the drilling windows shaded, the process wrench;
 - ``fig10_muscle_effort.png``: ξ per muscle for the assistance / process combinations (eq. 16);
@@ -240,7 +243,9 @@ def summary(runs: list[Run], failed: list[Run], synergies: Synergies | None) -> 
                   f"joint variance (threshold {100 * synergies.threshold:g} %); RMS reconstruction "
                   f"error {np.degrees(synergies.rmse[s - 1]):.3f} deg. The paper finds s = 2.", ""]
     return "\n".join(lines + _tracking_section(runs, synergies) + _effort_section(runs)
-                     + _coupling_section(runs)) + "\n"
+                     + _variants_section(runs) + _claims_section(runs, synergies)
+                     + _saturation_section(runs) + _coupling_section(runs)
+                     + _energy_section(runs)) + "\n"
 
 
 def _tracking_section(runs: list[Run], synergies: Synergies | None) -> list[str]:
@@ -317,6 +322,130 @@ def _coupling_section(runs: list[Run]) -> list[str]:
     return lines
 
 
+def _variants_section(runs: list[Run]) -> list[str]:
+    """Total effort of every latent-control run with the exoskeleton (the process-wrench direction
+    and grip-stiffness variants beside the paper's runs), against the run without process wrench."""
+    variants = [r for r in runs if r.controller == "latent" and r.exoskeleton]
+    reference = pick(runs, "latent", True, False)
+    if len(variants) < 2 or reference is None:
+        return []
+    base = float(analysis.effort(reference).sum())
+    rows = [[r.name, (r.result.scenario or {}).get("description", ""),
+             f"{analysis.effort(r).sum():.2f}", f"{100 * (analysis.effort(r).sum() - base) / base:+.1f} %"]
+            for r in variants]
+    return ["## Effort of the variants (latent-space control, exoskeleton)", "",
+            *_table(["run", "what it varies", "total ξ [s]", f"vs. {reference.name}"], rows), ""]
+
+
+def _claims_section(runs: list[Run], synergies: Synergies | None) -> list[str]:
+    """The paper's claims (Sec. V) and what these runs give."""
+    rows = []
+    if synergies is not None:
+        rows.append(["two latent dimensions suffice (Fig. 8)",
+                     f"s = {synergies.s} at {100 * synergies.threshold:g} % of the variance"])
+    latent, joint = pick(runs, "latent", True, True), pick(runs, "joint", True, True)
+    if latent and joint:
+        rows.append(["latent- and joint-space control track nearly the same (Fig. 11)",
+                     f"joint RMSE {np.degrees(analysis.rms(analysis.joint_errors(latent))):.3f} / "
+                     f"{np.degrees(analysis.rms(analysis.joint_errors(joint))):.3f} deg"])
+    totals = {k: float(analysis.effort(r).sum()) for k, r in effort_cases(runs).items()}
+    for process in (True, False):
+        if (True, process) in totals and (False, process) in totals:
+            rows.append([f"the exoskeleton reduces the effort significantly (Fig. 10, "
+                         f"{'with' if process else 'without'} process wrench)",
+                         f"{analysis.reduction(totals[(False, process)], totals[(True, process)]):.1f} %"
+                         " reduction"])
+    for exoskeleton in (True, False):
+        if (exoskeleton, True) in totals and (exoskeleton, False) in totals:
+            change = 100 * (totals[(exoskeleton, True)] / totals[(exoskeleton, False)] - 1)
+            rows.append([f"the process wrench needs slightly smaller effort (Fig. 10, "
+                         f"{'with' if exoskeleton else 'without'} exoskeleton)",
+                         f"{change:+.1f} % ({'smaller' if change < 0 else 'larger'})"])
+    if not rows:
+        return []
+    return ["## The paper's claims and these runs", "", *_table(["claim (Kuehn et al. 2018)", "here"], rows),
+            ""]
+
+
+def _saturation_section(runs: list[Run]) -> list[str]:
+    """Per muscle: share of the run at u >= 0.99 and the peak passive force, for every run that
+    recorded them."""
+    human = [r for r in runs if r.controller in ("latent", "joint") and "human.u[1]" in r.frame]
+    if not human:
+        return []
+    shares = {r.name: analysis.saturated_share(r) for r in human}
+    passive = {r.name: analysis.peak_passive_force(r) for r in human
+               if "human.F_M[1]" in r.frame and "human.Psi[1]" in r.frame}
+    names = muscle_names(next(iter(shares.values())).size)
+    over = {n: [names[i] for i in np.flatnonzero(s > 0.02)] for n, s in shares.items()}
+    lines = [f"## Saturation and passive force", "",
+             f"Share of the recorded samples at u >= {analysis.SATURATED} per muscle [%] (the bound "
+             "is 2 %), and the peak passive force F_M - u Ψ [N] where recorded.", ""]
+    lines += [f"- {name}: {', '.join(m) if m else 'no element'} above 2 %" for name, m in over.items()]
+    header = ["muscle"] + [f"u >= 0.99, {n}" for n in shares] + [f"passive [N], {n}" for n in passive]
+    rows = [[m] + [f"{100 * s[i]:.1f}" for s in shares.values()]
+            + [f"{p[i]:.0f}" for p in passive.values()] for i, m in enumerate(names)]
+    return lines + ["", *_table(header, rows), ""]
+
+
+def _energy_section(runs: list[Run]) -> list[str]:
+    """The co-simulation's energy residual of every run with power bonds."""
+    rows = [[r.name, f"{r.result.statistics['energy_residual']:.3g}",
+             f"{r.result.statistics['energy_residual_abs']:.3g}"]
+            for r in runs if "energy_residual_abs" in r.result.statistics
+            and any(c.startswith("master.power_residual.") for c in r.frame.columns)]
+    if not rows:
+        return []
+    return ["## Energy residual of the co-simulation", "",
+            "How to read it: the energy the coupling computed it exchanged minus what the hand and "
+            "the handle report they received (Σ (P_coupling - P_side) h over the power bonds); it "
+            "is energy the co-simulation itself made or lost, and shrinks with the communication "
+            "step (docs/master.md).", "",
+            *_table(["run", "energy residual [J]", "Σ |residual| h [J]"], rows), ""]
+
+
+def figure_stiffness_paper(runs: list[Run], path: Path) -> Path:
+    """Fig. 6 as the paper plots it: y of H_c (the prescribed hand) and of E_c over time."""
+    runs = sorted(runs, key=lambda r: analysis.stiffness(r)[0])
+    fig, ax = plt.subplots(figsize=(9, 5))
+    hand = runs[0].vector("coupling.hand_pose")[:, 1]
+    ax.plot(runs[0].time, hand, color="k", linewidth=2, label="y of H_c (hand)")
+    for run in runs:
+        kt, kr = analysis.stiffness(run)
+        ax.plot(run.time, run.vector("exoskeleton.handle_pose")[:, 1], linestyle="--",
+                label=f"y of E_c, k_t = {kt:.3g} N/m, k_r = {kr:.3g} N m/rad")
+    ax.set(xlabel="time [s]", ylabel="y [m] (world)", title="Fig. 6: hand H_c and handle E_c along y")
+    ax.legend(fontsize=7)
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def figure_rhythm(run: Run, path: Path) -> Path:
+    """Scapular upward rotation S_z against thoracohumeral elevation H_z: the demonstration, the run,
+    and the regression's slope from the demonstration's start."""
+    import mujoco
+
+    from master.paper.shoulder_rhythm import SLOPES, upward_rotation
+
+    model = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
+    _, demo = analysis.table(analysis.demonstration_file(run), "q_demo")
+    H_demo, S_demo = upward_rotation(model, demo, demo[0])
+    H_run, S_run = upward_rotation(model, run.vector("human.q_H"), demo[0])
+    fig, ax = plt.subplots(figsize=(6.5, 5))
+    ax.plot(np.degrees(H_demo), np.degrees(S_demo), ".", markersize=3, label="demonstration")
+    ax.plot(np.degrees(H_run), np.degrees(S_run), ".", markersize=2, alpha=0.5, label=run.name)
+    line = np.array([H_demo.min(), H_demo.max()])
+    ax.plot(np.degrees(line), np.degrees(S_demo[0] + SLOPES[3, 1] * (line - H_demo[0])), "k--",
+            label=f"de Groot & Brand (2001): {SLOPES[3, 1]:.3f} deg/deg at fixed plane")
+    ax.set(xlabel="thoracohumeral elevation H_z [deg]", ylabel="scapular upward rotation S_z [deg]",
+           title="Scapulohumeral rhythm")
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
 # ---- the whole report -------------------------------------------------------------------------------
 
 def report(paths: list[Path], out_dir: Path) -> list[Path]:
@@ -329,6 +458,7 @@ def report(paths: list[Path], out_dir: Path) -> list[Path]:
     sweep = [r for r in runs if r.is_stiffness_run]
     if sweep:
         written.append(figure_stiffness(sweep, out_dir / "fig06_coupling_stiffness.png"))
+        written.append(figure_stiffness_paper(sweep, out_dir / "fig06_paper_y.png"))
     main = main_run(runs)
     synergies = Synergies.load(main.table_file("human.q_Ld").parent / SYNERGY_FILE) if main else None
     if main:
@@ -343,6 +473,7 @@ def report(paths: list[Path], out_dir: Path) -> list[Path]:
         if joint:
             controllers["joint"] = joint
         written.append(figure_joints(controllers, synergies.joints, out_dir / "fig11_joint_angles.png"))
+        written.append(figure_rhythm(main, out_dir / "fig_scapulohumeral_rhythm.png"))
     summary_path = out_dir / "summary.md"
     summary_path.write_text(summary(runs, failed, synergies))
     return written + [summary_path]

@@ -20,7 +20,11 @@ REPO = Path(__file__).resolve().parents[2]
 SCENARIOS = REPO / "scenarios"
 DRILLING_STUDIES = ("drilling.yaml", "drilling_joint_control.yaml", "drilling_no_process.yaml",
                     "drilling_without_exoskeleton.yaml",
-                    "drilling_without_exoskeleton_no_process.yaml")
+                    "drilling_without_exoskeleton_no_process.yaml",
+                    # sensitivity runs (docs/studies.md), after the paper's: the report takes the
+                    # first run of each kind for Fig. 9-11
+                    "drilling_wrench_reversed.yaml", "drilling_wrench_tilted_up.yaml",
+                    "drilling_wrench_tilted_down.yaml", "drilling_compliant_grip.yaml")
 STIFFNESS_STUDY = "coupling_stiffness.yaml"
 STIFFNESS_FACTORS = (0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0)   # x the stiffness of STIFFNESS_STUDY
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2

@@ -16,6 +16,7 @@ from scipy.spatial.transform import Rotation
 from master.paper.drilling_path import DrillingPath
 from master.paper.demonstration import DEFAULT_MODEL
 from master.paper.inverse_kinematics import HandIk, IkWeights, joint_rates
+from master.paper.shoulder_rhythm import upward_rotation
 
 L1, L2 = 0.30, 0.25
 PLANAR = """
@@ -36,7 +37,8 @@ PLANAR = """
 </mujoco>
 """
 # Position only, and a posture term too small to move the optimum measurably.
-PLANAR_WEIGHTS = IkWeights(orientation=0.0, scapula=0.0, posture={"GH": 1e-7, "EL": 1e-7})
+PLANAR_WEIGHTS = IkWeights(orientation=0.0, scapula=0.0, rhythm=0.0, conoid=0.0,
+                           posture={"GH": 1e-7, "EL": 1e-7})
 
 needs_human = pytest.mark.skipif(not DEFAULT_MODEL.is_file(), reason="human model not built yet")
 
@@ -105,7 +107,18 @@ def objective(ik: HandIk, q, position, orientation) -> float:
     return (w.position**2 * np.sum((hand - position) ** 2)
             + w.orientation**2 * np.sum(rotation.as_rotvec() ** 2)
             + np.sum((ik.posture * (q - ik.q_home)) ** 2)
-            + w.scapula**2 * np.sum(ik.scapula_gap(q) ** 2))
+            + w.scapula**2 * np.sum(ik.scapula_gap(q) ** 2)
+            + w.rhythm**2 * np.sum(ik.rhythm.deviation(q) ** 2)
+            + w.conoid**2 * max(0.0, conoid_length(ik, q) - CONOID_REST) ** 2)
+
+
+CONOID_REST = 0.0513813  # m, the model file's conoid_rest_length
+
+
+def conoid_length(ik: HandIk, q) -> float:
+    ik.hand_pose(q)
+    a, b = (ik.data.site(name).xpos for name in ("conoid_clavicle", "conoid_scapula"))
+    return float(np.linalg.norm(b - a))
 
 
 @needs_human
@@ -136,7 +149,33 @@ def test_demonstration_follows_the_drilling_path_with_the_scapula_on_the_thorax(
     assert max(r.position_error for r in results) < 1e-3            # m
     assert max(r.orientation_error for r in results) < math.radians(1)
     assert np.all(q >= human_ik.lower) and np.all(q <= human_ik.upper)
-    assert np.max(np.abs([human_ik.scapula_gap(qq) for qq in q[::10]])) < 1e-3   # m
+    assert np.max(np.abs([human_ik.scapula_gap(qq) for qq in q[::10]])) < 1e-4   # m
+    assert max(conoid_length(human_ik, qq) for qq in q[::10]) < CONOID_REST + 2e-4   # <= 16 N
+
+
+@needs_human
+def test_thorax_angles_of_the_clavicle_are_its_joint_angles(human_ik):
+    """DAS3's SC coordinates are the clavicle's y-z-x Euler angles in the thorax: the rhythm's
+    angles, read from the body's orientation, give them back at any posture."""
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q = human_ik.q_home + rng.uniform(-0.2, 0.2, human_ik.q_home.size)
+        girdle, _ = human_ik.rhythm.angles(q)
+        np.testing.assert_allclose(girdle[:2], q[:2], atol=1e-12)
+
+
+@needs_human
+def test_demonstration_follows_the_scapulohumeral_rhythm(human_ik, human_path):
+    """The scapula rotates upwards as the humerus elevates, at about the regression's rate."""
+    times = human_path.times(0.05)
+    positions, _, _ = human_path.sample(times)
+    q = np.array([r.q for r in human_ik.track(positions, human_path.rest_orientation)])
+    deviation = np.array([human_ik.rhythm.deviation(qq) for qq in q])
+    assert np.max(np.abs(deviation)) < math.radians(2.5)
+    elevation, upward = upward_rotation(human_ik.model, q, human_ik.q_home)
+    assert np.ptp(elevation) > math.radians(15)
+    slope = np.polyfit(elevation, upward, 1)[0]
+    assert 0.25 < slope < 0.45   # de Groot & Brand: 0.396 at a fixed plane of elevation
 
 
 @needs_human
