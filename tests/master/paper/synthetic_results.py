@@ -41,13 +41,20 @@ def drilling_run(folder, name: str, mode: str = "latent", exoskeleton: bool = Tr
                  process: bool = True, effort: float = 1.0, joint_offset: float = 0.01,
                  status: str = "completed") -> analysis.Run:
     """A drilling run over the tables of :func:`demo_tables`: joints off the demonstration by
-    ``joint_offset``, q_L off by 0.02, ξ_k = effort * k at the end, a 4 mm peak coupling offset."""
+    ``joint_offset``, q_L off by 0.02, ξ_k = effort * k at the end, a 4 mm peak coupling offset;
+    muscle 1 at u = 1 while drilling (30 % of the samples), the others at 0.5, and muscle k's
+    passive force F_M - u Ψ rising to 10 k N at the end."""
     q, q_l = demo_tables(folder)
     wrench = np.zeros((TIMES.size, 6))
     if process:
         wrench[DRILLING, 2], wrench[DRILLING, 5] = -10, -2
     columns = {"human.q_H": q + joint_offset, "human.q_L": q_l + 0.02, "process.F_Ee": wrench,
                "human.xi": effort * np.outer(TIMES, np.arange(42))}
+    u = np.full((TIMES.size, 42), 0.5)
+    u[DRILLING, 0] = 1.0
+    psi = np.full((TIMES.size, 42), 200.0)
+    columns.update({"human.u": u, "human.Psi": psi,
+                    "human.F_M": u * psi + 10.0 * np.outer(TIMES, np.arange(1, 43))})
     fmus = ["human", "process"]
     if exoskeleton:
         r = np.zeros((TIMES.size, 3))
@@ -71,7 +78,7 @@ def stiffness_run(folder, name: str, k_t: float, peak_offset: float) -> analysis
     r[:, 1] = peak_offset * np.sin(np.pi * TIMES)
     path = write_run(folder / f"{name}.csv",
                      {"coupling.r": r, "coupling.phi": 0.01 * r, "coupling.F_Hc": k_t * np.hstack([r, r]),
-                      "coupling.hand_pose": pose},
+                      "coupling.hand_pose": pose, "exoskeleton.handle_pose": pose - np.pad(r, ((0, 0), (0, 4)))},
                      fmus=["coupling", "exoskeleton"],
                      parameters={"coupling": {"k_t": [k_t] * 3, "k_r": [30 * k_t] * 3}}, tables={})
     return analysis.load_run(path)

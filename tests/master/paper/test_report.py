@@ -8,8 +8,9 @@ import pytest
 from master.paper import report
 from tests.master.paper.synthetic_results import drilling_run, stiffness_run
 
-FIGURES = ["fig06_coupling_stiffness.png", "fig08_pca.png", "fig09_latent_tracking.png",
-           "fig10_muscle_effort.png", "fig11_joint_angles.png"]
+FIGURES = ["fig06_coupling_stiffness.png", "fig06_paper_y.png", "fig08_pca.png",
+           "fig09_latent_tracking.png", "fig10_muscle_effort.png", "fig11_joint_angles.png",
+           "fig_scapulohumeral_rhythm.png"]
 
 
 @pytest.fixture
@@ -49,6 +50,17 @@ def test_summary_states_the_studys_numbers(study):
     assert "| joint | joint-space control, with exoskeleton, with process wrench | 1.146 |" in text
     assert "the peak offset falls monotonically as the stiffness rises" in text
     assert "| k2 | 5000 / 1.5e+05 | 4.000 |" in text
+
+
+def test_summary_states_saturation_passive_force_and_the_claims(study):
+    folder, paths = study
+    report.report(paths, folder / "report")
+    text = (folder / "report" / "summary.md").read_text()
+    assert "- exo: trap_upper above 2 %" in text
+    # trap_upper at u = 1 in 30 of 101 samples in all five runs; passive force 10 N at the end.
+    assert "| trap_upper | " + " | ".join(["29.7"] * 5) + " | " + " | ".join(["10"] * 5) + " |" in text
+    assert "| FCU | " + " | ".join(["0.0"] * 5) + " | " + " | ".join(["420"] * 5) + " |" in text
+    assert "| the process wrench needs slightly smaller effort (Fig. 10, with exoskeleton) | +4.2 % (larger) |" in text
 
 
 def test_a_non_monotonic_sweep_and_a_failed_run_are_reported(tmp_path):
