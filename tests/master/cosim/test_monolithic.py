@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import master
 from master.cosim import scenario, simulation
 from master.cosim.scenario import ScenarioError
 from tests.master.conftest import two_mass
@@ -31,7 +32,7 @@ def monolithic(**options) -> dict:
 
 def run_two_mass(write_scenario, **changes):
     path = write_scenario(two_mass(**changes))
-    return simulation.run(scenario.bind(scenario.load(path)))
+    return simulation.run(master.bind(scenario.load(path)))
 
 
 def backward_euler(t: float, h: float) -> np.ndarray:
@@ -45,11 +46,22 @@ def backward_euler(t: float, h: float) -> np.ndarray:
 def test_two_masses_take_backward_euler_steps(write_scenario):
     result = run_two_mass(write_scenario, step=1e-3, algorithm=monolithic())
     assert result.completed, result.message
-    assert result.statistics["loop"] == "native"
+    assert result.statistics["executor"] == "native"
     reference = backward_euler(1.0, 1e-3)
     np.testing.assert_allclose(final_state(result), reference, rtol=1e-10, atol=1e-12)
     # and not the explicit exchange: Gauss-Seidel lands elsewhere by far more than rounding
     assert np.abs(reference - exact(1.0)).max() > 1e-3
+
+
+def test_the_python_executor_takes_the_same_joint_steps(write_scenario):
+    """The Python executor's joint step (numpy) and the C executor's (native.c) solve the same
+    systems: the same numbers but for the rounding of two linear solvers."""
+    c, python = (run_two_mass(write_scenario, step=1e-3, algorithm={**monolithic(), "native": n})
+                 for n in (True, False))
+    assert (c.statistics["executor"], python.statistics["executor"]) == ("native", "python")
+    np.testing.assert_allclose(python.frame.to_numpy(), c.frame.to_numpy(), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(final_state(python), backward_euler(1.0, 1e-3), rtol=1e-10,
+                               atol=1e-12)
 
 
 def test_two_masses_converge_with_first_order(write_scenario):
@@ -77,8 +89,6 @@ def test_a_fixed_side_holds_still_and_the_other_feels_the_spring(write_scenario)
 
 
 @pytest.mark.parametrize("change, message", [
-    ({"algorithm": {**monolithic(), "native": False}}, "algorithm.native: the monolithic algorithm "
-                                                       "runs in the native loop only"),
     ({"algorithm": monolithic(sides=["a", "c"])}, "algorithm.joint.sides: no FMU 'c'"),
     ({"algorithm": monolithic(sides=["a", "a"])}, "two different FMUs are needed"),
     ({"algorithm": monolithic(stiffness="spring.energy")}, "must be 6 Real values"),
@@ -87,7 +97,7 @@ def test_a_fixed_side_holds_still_and_the_other_feels_the_spring(write_scenario)
 def test_a_wrong_monolithic_setup_is_named(write_scenario, change, message):
     path = write_scenario(two_mass(**change))
     with pytest.raises(ScenarioError, match=message.replace(".", r"\.")):
-        scenario.bind(scenario.load(path))
+        master.bind(scenario.load(path))
 
 
 def test_a_side_without_a_joint_step_is_named(write_scenario):
@@ -113,7 +123,7 @@ HAND = [f"human.hand_pose[{i}]" for i in (1, 2, 3)]
 
 
 def drilling(overrides: list[str]):
-    system = scenario.bind(scenario.load(DRILLING, overrides))
+    system = master.bind(scenario.load(DRILLING, overrides))
     result = simulation.run(system)
     assert result.completed, result.message
     return result
@@ -138,6 +148,14 @@ def test_without_the_spring_each_fmu_steps_as_alone():
         np.testing.assert_allclose(joint.vector(name), alone.vector(name), rtol=0, atol=1e-9,
                                    err_msg=name)
     assert np.ptp(joint.vector("human.q_H"), axis=0).max() > 1e-3  # it moved
+
+
+def test_both_executors_take_the_paper_systems_joint_steps_alike():
+    short = ["stop=0.2", "algorithm.name=monolithic", "record.variables=[human.q_H, human.hand_pose]"]
+    c, python = (drilling([*short, f"algorithm.native={n}"]) for n in ("true", "false"))
+    assert python.statistics["executor"] == "python"
+    hand_mm, joints_deg = deviation(python, c)
+    assert hand_mm < 1e-6 and joints_deg < 1e-6
 
 
 def test_the_exoskeleton_follows_the_hand_into_a_joint_limit():
