@@ -58,6 +58,9 @@ ERRORS = {
     "bond without connection": (scenario_with(power_bonds=[{"force": "spring.F_a",
                                                             "velocity": "b.v"}]),
                                 "no connection spring.F_a -> b.* carries this bond"),
+    "applied force of the other side": (scenario_with(power_bonds=[{
+        "force": "spring.F_a", "velocity": "a.v", "applied": "b.v"}]),
+        "b.v must be an output of a with 3 elements, the force it applied"),
 }
 
 

@@ -177,3 +177,18 @@ def test_derived_order_reproduces_fig4_and_puts_couplings_after_their_first_sour
 def test_default_order_of_the_two_mass_system(write_scenario):
     system = master.bind(scenario.load(write_scenario(two_mass())))
     assert system.order == ["a", "spring", "b"]
+
+
+def test_a_bond_reads_the_force_the_side_reports_it_applied(write_scenario):
+    """A bond whose ``applied`` names an output of the side takes that output as the side's force,
+    P_side = applied · v_out. Two runs that differ only in which output of the mass is named
+    (its position x, its velocity v) differ in the residual by exactly (v - x) · v."""
+    frames = {}
+    for name in ("x", "v"):
+        data = two_mass(stop=0.01, record={"interval": 1e-3, "variables": ["a.x", "a.v"]},
+                        power_bonds=[{"force": "spring.F_a", "velocity": "a.v", "applied": f"a.{name}"}])
+        frames[name] = master.run_file(write_scenario(data, f"{name}.yaml")).frame
+    x, v = (frames["x"][[f"a.{n}[{i}]" for i in (1, 2, 3)]].to_numpy() for n in ("x", "v"))
+    difference = (frames["x"]["master.power_residual.spring.F_a"]
+                  - frames["v"]["master.power_residual.spring.F_a"]).to_numpy()
+    np.testing.assert_allclose(difference[1:], np.sum((v - x) * v, axis=1)[1:], rtol=1e-9, atol=1e-12)
