@@ -426,21 +426,24 @@ def figure_stiffness_paper(runs: list[Run], path: Path) -> Path:
 
 def figure_rhythm(run: Run, path: Path) -> Path:
     """Scapular upward rotation S_z against thoracohumeral elevation H_z: the demonstration, the run,
-    and the regression's slope from the demonstration's start."""
+    and what the regression of de Groot & Brand (2001) predicts from the demonstration's humeral
+    angles (its slopes from the demonstration's start, master/paper/shoulder_rhythm.py)."""
     import mujoco
 
-    from master.paper.shoulder_rhythm import SLOPES, upward_rotation
+    from master.paper.shoulder_rhythm import SLOPES, ShoulderRhythm, upward_rotation
 
     model = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
     _, demo = analysis.table(analysis.demonstration_file(run), "q_demo")
+    rhythm = ShoulderRhythm(model, demo[0])
+    humerus = np.array([rhythm.angles(q)[1] for q in demo])
+    predicted = rhythm.home_girdle[3] + (humerus - rhythm.home_humerus) @ SLOPES[3]
     H_demo, S_demo = upward_rotation(model, demo, demo[0])
     H_run, S_run = upward_rotation(model, run.vector("human.q_H"), demo[0])
     fig, ax = plt.subplots(figsize=(6.5, 5))
     ax.plot(np.degrees(H_demo), np.degrees(S_demo), ".", markersize=3, label="demonstration")
     ax.plot(np.degrees(H_run), np.degrees(S_run), ".", markersize=2, alpha=0.5, label=run.name)
-    line = np.array([H_demo.min(), H_demo.max()])
-    ax.plot(np.degrees(line), np.degrees(S_demo[0] + SLOPES[3, 1] * (line - H_demo[0])), "k--",
-            label=f"de Groot & Brand (2001): {SLOPES[3, 1]:.3f} deg/deg at fixed plane")
+    ax.plot(np.degrees(H_demo), np.degrees(predicted), "k.", markersize=1,
+            label="de Groot & Brand (2001) for the demonstration's humeral angles")
     ax.set(xlabel="thoracohumeral elevation H_z [deg]", ylabel="scapular upward rotation S_z [deg]",
            title="Scapulohumeral rhythm")
     ax.legend(fontsize=8)
