@@ -53,11 +53,19 @@ def test_stiffness_run_and_its_motion_start(tmp_path):
 
 
 def test_what_a_measure_lacks_is_a_one_line_error(latent_run, tmp_path):
-    with pytest.raises(AnalysisError, match="human.u was not recorded"):
-        latent_run.vector("human.u")
+    with pytest.raises(AnalysisError, match="human.l_M was not recorded"):
+        latent_run.vector("human.l_M")
     with pytest.raises(AnalysisError, match="does not set coupling.k_t"):
         analysis.stiffness(latent_run)
     with pytest.raises(AnalysisError, match="no table feeds human.q_Hd"):
         latent_run.table_file("human.q_Hd")
     with pytest.raises(AnalysisError, match="table not found"):
         analysis.table(tmp_path / "none.csv", "q_demo")
+
+
+def test_saturation_and_passive_force(latent_run):
+    """Muscle 1 is at u = 1 in the 30 drilling samples of 101; muscle k's passive force F_M - u Ψ
+    rises to 10 k N (synthetic_results.drilling_run)."""
+    share = analysis.saturated_share(latent_run)
+    assert share[0] == pytest.approx(30 / 101) and np.all(share[1:] == 0)
+    np.testing.assert_allclose(analysis.peak_passive_force(latent_run), 10.0 * np.arange(1, 43))
