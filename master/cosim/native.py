@@ -84,7 +84,7 @@ class _Table(ctypes.Structure):
 
 class _Bond(ctypes.Structure):
     _fields_ = [("force_port", ctypes.c_int), ("velocity_port", ctypes.c_int),
-                ("force_out", ctypes.c_void_p), ("velocity_out", ctypes.c_void_p),
+                ("applied_port", ctypes.c_int), ("force_out", ctypes.c_void_p), ("velocity_out", ctypes.c_void_p),
                 ("force_held", ctypes.c_void_p), ("velocity_held", ctypes.c_void_p),
                 ("n", ctypes.c_int)]
 
@@ -203,6 +203,7 @@ class _Plan:
         self.joint_work: list[np.ndarray] = []
         operations = [(int(op.code), self._operand(system, op)) for op in schedule.operations]
         bonds = [_Bond(self._port(b.force_port), self._port(b.velocity_port),
+                       self._port(b.applied_port) if b.applied_port else -1,
                        b.force_out.ctypes.data, b.velocity_out.ctypes.data,
                        b.force_held.ctypes.data, b.velocity_held.ctypes.data, len(b.force_held))
                  for b in network.bonds]
