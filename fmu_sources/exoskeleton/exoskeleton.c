@@ -238,7 +238,7 @@ fmi2Status model_step(Instance *inst, double h) {
 int model_joint_size(const Instance *inst) { return EXO_DOF; }
 
 fmi2Status model_joint_system(Instance *inst, double h, double *A, double *b, double *J,
-                              double twist[JOINT_PORT]) {
+                              double twist[EXOCOSIM_JOINT_PORT]) {
     Exoskeleton *x = exo(inst);
     if (inst->step_begins) mujoco_port_begin(&x->mj, &x->handle);
     applied_forces(inst, x, h, MUJOCO_NO_PORT_LAW, MUJOCO_NO_PORT_LAW, NULL);

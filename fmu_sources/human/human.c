@@ -72,7 +72,6 @@ typedef struct {
     ThoraxContact thorax;
     Ligament conoid;
     LatentSpace latent;
-    int warnings[3]; /* MuJoCo's bad qpos/qvel/qacc warning counts seen so far */
     /* mjData's position and velocity quantities belong to the current qpos, qvel: the outputs
      * computed them, and the next step need not do it again. */
     bool kinematics_current;
@@ -194,6 +193,7 @@ fmi2Status model_instantiate(Instance *inst) {
      * force terms assume MuJoCo's implicitfast step (M + h D_joint). */
     h->mj.m->opt.disableflags |= mjDSBL_CONTACT | mjDSBL_AUTORESET;
     h->mj.m->opt.integrator = mjINT_IMPLICITFAST;
+    h->mj.max_speed = MAX_JOINT_SPEED;
     return fmi2OK;
 }
 
@@ -260,7 +260,6 @@ static void set_initial_posture(const Instance *inst, Human *h) {
 fmi2Status model_initialize(Instance *inst) {
     Human *h = inst->model;
     mjModel *m = h->mj.m;
-    mjData *d = h->mj.d;
     const char *problem = latent_space_init(&h->latent, inst->v.W, inst->v.s, inst->v.q_bar);
     if (problem) {
         log_error(inst, "parameter W: %s", problem);
@@ -269,7 +268,6 @@ fmi2Status model_initialize(Instance *inst) {
     add_payload(inst, h);
     for (int j = 0; j < NQ; j++) m->dof_damping[j] *= inst->v.damping_scale;
     set_initial_posture(inst, h);
-    for (int w = 0; w < 3; w++) h->warnings[w] = d->warning[mjWARN_BADQPOS + w].number;
     memset(h->xi, 0, sizeof h->xi);
     h->limit_work = 0;
     for (int i = 0; i < NM; i++)
@@ -405,31 +403,6 @@ static void predict_activation(const Instance *inst, Human *h, double dt) {
 }
 
 /* ---- stepping -------------------------------------------------------------------------------- */
-
-static bool stable(const Instance *inst, Human *h) {
-    const mjData *d = h->mj.d;
-    static const char *const what[3] = {"positions", "velocities", "accelerations"};
-    for (int w = 0; w < 3; w++) {
-        int count = d->warning[mjWARN_BADQPOS + w].number;
-        if (count != h->warnings[w]) {
-            h->warnings[w] = count;
-            log_error(inst, "the simulation diverged at t = %g s: MuJoCo reports bad %s (reduce "
-                            "the communication step, internal_step or the controller gains)",
-                      d->time, what[w]);
-            return false;
-        }
-    }
-    if (!mujoco_finite(inst, &h->mj)) return false;
-    for (int j = 0; j < NQ; j++)
-        if (fabs(d->qvel[j]) > MAX_JOINT_SPEED) {
-            log_error(inst, "the simulation became unstable at t = %g s: |qd_H[%d]| (%s) = %g "
-                            "rad/s exceeds %g rad/s (reduce the communication step, internal_step or "
-                            "the controller gains)",
-                      d->time, j + 1, HUMAN_JOINTS[j], fabs(d->qvel[j]), MAX_JOINT_SPEED);
-            return false;
-        }
-    return true;
-}
 
 /* Linearly implicit integration.
  *
@@ -603,7 +576,7 @@ static fmi2Status finish_step(Instance *inst, Human *h, double dt, const double 
     else memcpy(h->u, h->step_u, sizeof h->u);
     /* ξ integrates u linearly interpolated over the step (trapezoid). */
     for (int i = 0; i < NM; i++) h->xi[i] += 0.5 * dt * (h->step_u[i] + h->u[i]);
-    return stable(inst, h) ? fmi2OK : fmi2Error;
+    return mujoco_stable(inst, &h->mj) ? fmi2OK : fmi2Error;
 }
 
 fmi2Status model_step(Instance *inst, double dt) {
@@ -623,7 +596,7 @@ fmi2Status model_step(Instance *inst, double dt) {
 int model_joint_size(const Instance *inst) { return NQ; }
 
 fmi2Status model_joint_system(Instance *inst, double dt, double *A, double *b, double *J,
-                              double twist[JOINT_PORT]) {
+                              double twist[EXOCOSIM_JOINT_PORT]) {
     Human *h = inst->model;
     begin_step(inst, h, dt, (PortLaw){MUJOCO_NO_PORT_LAW, MUJOCO_NO_PORT_LAW}, A, b);
     mujoco_port_motion(&h->mj, h->hand_site, J, twist);

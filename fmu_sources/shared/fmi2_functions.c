@@ -4,7 +4,7 @@
  * file does the rest: life cycle and the states in which each call is allowed, get/set by value
  * reference with causality, variability, bound and finiteness checks, doStep with a fixed internal
  * step, FMU state copies and their serialization, and logging through the importer's callback.
- * For models declaring `joint_step: true` it also exports the two calls of a joint step (fmu.h).
+ * For models declaring `joint_step: true` it also exports the joint step of joint_step.h.
  */
 #include <math.h>
 #include <stdarg.h>
@@ -451,8 +451,12 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
 }
 
 #if HAS_JOINT_STEP
-/* The joint step of fmu.h ("Joint steps"): one internal step of length h from t, in two calls. */
+/* The joint step of joint_step.h: one internal step of length h from t, in two calls. */
 #define JOINT_EXPORT __attribute__((visibility("default")))
+
+JOINT_EXPORT exocosimJointSizeTYPE exocosimJointSize;
+JOINT_EXPORT exocosimJointSystemTYPE exocosimJointSystem;
+JOINT_EXPORT exocosimJointFinishTYPE exocosimJointFinish;
 
 JOINT_EXPORT int exocosimJointSize(fmi2Component c) {
     return c ? model_joint_size(c) : 0;

@@ -1,7 +1,7 @@
 /* The shared FMI 2.0 Co-Simulation layer: what a model file sees.
  *
  * Every FMU in fmu_sources/ is a folder with
- *   model.yaml  the FMU's variables, declared once (master/declaration.py turns it into
+ *   model.yaml  the FMU's variables, declared once (master/fmu/declaration.py turns it into
  *               modelDescription.xml and the generated header "variables.h"),
  *   NAME.c      the model: the functions declared at the end of this header,
  *   resources/  optional files the model reads at run time (found with resource_path()).
@@ -15,6 +15,7 @@
 #include <stddef.h>
 #include <stdbool.h>
 #include "fmi2Functions.h"
+#include "joint_step.h"
 #include "variables.h" /* generated: ModelVariables, variable table, start values */
 
 typedef enum {
@@ -72,23 +73,12 @@ void model_save_state(const Instance *inst, void *buffer);
 void model_load_state(Instance *inst, const void *buffer);
 
 /* ---- Joint steps (models declaring `joint_step: true`) -----------------------------------------
- * The monolithic algorithm (master/native_loop.c) integrates two such FMUs as one system: each of
- * its steps is one linearly implicit Euler step of both FMUs' coordinates together, with the
- * coupling spring between their ports taken at the end of the step. Each FMU states its part of
- * the step, with its coupling port's wrench input explicit (its port stiffness and damping left to
- * the caller, who holds both sides):
- *   A y = b       (n x n, y = change of the generalized velocities over the step / h),
- *   J, twist      the port site's Jacobian (6 x n, linear rows then angular, world frame) and
- *                 twist at the start of the step.
- * The caller solves the joint system and finishes each FMU's step with its y and the generalized
- * force J^T dF of the coupling's change over the step; the FMU's step then ends with velocities
- * v + h y as far as its own constraints allow, and it returns in y the accelerations it took
- * ((v_new - v) / h), for the caller to move its partner along. The layer exports these as
- * exocosimJointSize, exocosimJointSystem and exocosimJointFinish (see fmi2_functions.c). */
-#define JOINT_PORT 6
+ * The model's part of the joint step of joint_step.h, which the layer exports as exocosimJointSize,
+ * exocosimJointSystem and exocosimJointFinish (with the same contract; the layer checks t and h,
+ * sets the time and completes the step). */
 int model_joint_size(const Instance *inst);
 fmi2Status model_joint_system(Instance *inst, double h, double *A, double *b, double *J,
-                              double twist[JOINT_PORT]);
+                              double twist[EXOCOSIM_JOINT_PORT]);
 fmi2Status model_joint_finish(Instance *inst, double h, double *y, const double *force);
 
 #endif

@@ -11,7 +11,8 @@ bool mujoco_load(const Instance *inst, const char *file, MujocoModel *mj) {
     char path[4096], error[1000] = "";
     mj->m = NULL;
     mj->d = NULL;
-    mj->bad_state_warnings = 0;
+    memset(mj->bad_states, 0, sizeof mj->bad_states);
+    mj->max_speed = 0;
     if (!resource_path(inst, file, path, sizeof path)) {
         log_error(inst, "the resource path of %s is too long", file);
         return false;
@@ -143,7 +144,7 @@ bool mujoco_implicit_finish(const Instance *inst, MujocoModel *mj, const double 
     mju_copy(mj->d->qacc, qacc, mj->m->nv);
     mj_Euler(mj->m, mj->d);
     mj_step1(mj->m, mj->d);
-    return mujoco_finite(inst, mj);
+    return mujoco_stable(inst, mj);
 }
 
 bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *ports,
@@ -169,30 +170,39 @@ int mujoco_id(const Instance *inst, const MujocoModel *mj, mjtObj type, const ch
     return id;
 }
 
-static int bad_state_warnings(const mjData *d) {
-    return d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number +
-           d->warning[mjWARN_BADQACC].number;
-}
-
-bool mujoco_finite(const Instance *inst, MujocoModel *mj) {
-    int warnings = bad_state_warnings(mj->d);
-    if (warnings != mj->bad_state_warnings) {
-        mj->bad_state_warnings = warnings;
-        log_error(inst, "the simulation diverged at t = %g s (MuJoCo found a non-finite or huge "
-                  "state and reset it; check the parameters and the input wrenches)", inst->time);
-        return false;
+bool mujoco_stable(const Instance *inst, MujocoModel *mj) {
+    static const char *const what[3] = {"positions", "velocities", "accelerations"};
+    const mjModel *m = mj->m;
+    const mjData *d = mj->d;
+    for (int w = 0; w < 3; w++) {
+        int count = d->warning[mjWARN_BADQPOS + w].number, seen = mj->bad_states[w];
+        mj->bad_states[w] = count; /* (a reset of the data clears the counts) */
+        if (count > seen) {
+            log_error(inst, "the simulation diverged at t = %g s: MuJoCo reports bad %s (reduce "
+                      "the communication step or internal_step; check the parameters, gains and "
+                      "input wrenches)", d->time, what[w]);
+            return false;
+        }
     }
-    for (int i = 0; i < mj->m->nq; i++)
-        if (!isfinite(mj->d->qpos[i])) {
-            log_error(inst, "the simulation diverged at t = %g s: qpos[%d] = %g", mj->d->time, i,
-                      mj->d->qpos[i]);
+    for (int i = 0; i < m->nq; i++)
+        if (!isfinite(d->qpos[i])) {
+            log_error(inst, "the simulation diverged at t = %g s: qpos[%d] = %g", d->time, i,
+                      d->qpos[i]);
             return false;
         }
-    for (int i = 0; i < mj->m->nv; i++)
-        if (!isfinite(mj->d->qvel[i])) {
-            log_error(inst, "the simulation diverged at t = %g s: qvel[%d] = %g", mj->d->time, i,
-                      mj->d->qvel[i]);
+    for (int i = 0; i < m->nv; i++) {
+        if (!isfinite(d->qvel[i])) {
+            log_error(inst, "the simulation diverged at t = %g s: qvel[%d] = %g", d->time, i,
+                      d->qvel[i]);
             return false;
         }
+        if (mj->max_speed > 0 && fabs(d->qvel[i]) > mj->max_speed) {
+            log_error(inst, "the simulation became unstable at t = %g s: joint %s moves at %g, "
+                      "faster than %g (reduce the communication step, internal_step or the "
+                      "controller gains)", d->time, mj_id2name(m, mjOBJ_JOINT, m->dof_jntid[i]),
+                      fabs(d->qvel[i]), mj->max_speed);
+            return false;
+        }
+    }
     return true;
 }

@@ -10,7 +10,8 @@
 typedef struct {
     mjModel *m;
     mjData *d;
-    int bad_state_warnings; /* MuJoCo's count of reset diverged states, as last checked */
+    int bad_states[3];  /* MuJoCo's counts of bad qpos, qvel, qacc warnings, as last checked */
+    double max_speed;   /* a joint faster than this has diverged (0: no limit; rad/s or m/s) */
 } MujocoModel;
 
 /* Load resources/<file> (MJCF); logs the parser's message and returns false on failure. */
@@ -35,14 +36,14 @@ void mujoco_site_twist(const MujocoModel *mj, int site, double twist[6]);
 
 /* ---- A stiff coupling port, integrated implicitly ----------------------------------------------
  * The coupling spring-damper (coupling.fmu) is far stiffer than what an explicit force allows at
- * the internal steps of the human and exoskeleton: the paper's 2.86 kN m/deg against the hand's
- * inertia oscillates at about 7000 rad/s. A port linearizes the spring seen at a site over one
+ * the internal steps of the human and exoskeleton: the paper's rotational stiffness against the
+ * hand's inertia oscillates far faster than 1 / internal_step. A port linearizes the spring seen at a site over one
  * communication step: the wrench input F_in, sampled at the communication point, is applied as
  *   F(t) = F_in - K (dx(t) - v_p (t - t0)) - D dv(t)     (dx, dv: site motion since that point)
  * with K, D the coupling's stiffness and damping per world axis (coupling.fmu's port_stiffness and
  * port_damping) and v_p the partner's twist at the communication point t0, so the partner is
- * predicted to move on at that twist (without it the step's lag of the partner alone gives
- * k_r * omega * h: 80 N m for the paper's k_r at 0.5 rad/s and 1 ms). The change of F within each
+ * predicted to move on at that twist (without it the step's lag of the partner alone gives a
+ * moment error k_r omega h). The change of F within each
  * internal step is integrated with implicit Euler, so F is taken at the end of the internal step:
  * its own motion through the implicit solve, the partner's predicted motion explicitly, both at
  * t + h (a partner taken at t instead lags by h in every internal step, an error of k_r v_p h that
@@ -76,16 +77,16 @@ void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const dou
 bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *ports,
                           const double *const K[], const double *const D[], int nports);
 
-/* The law of a port in a joint step (fmu.h), whose caller integrates the coupling itself: no K,
+/* The law of a port in a joint step (joint_step.h), whose caller integrates the coupling itself: no K,
  * no D, so the port's wrench is its input. */
 extern const double MUJOCO_NO_PORT_LAW[6];
 
-/* A joint step's port (fmu.h): the site's Jacobian J (6 x nv, linear rows then angular, world)
+/* A joint step's port (joint_step.h): the site's Jacobian J (6 x nv, linear rows then angular, world)
  * and its twist J qvel. Needs positions and velocities computed. */
 void mujoco_port_motion(const MujocoModel *mj, int site, double *J, double twist[6]);
 
 /* The two halves of mujoco_step_implicit(), for a caller that solves the step with others (a
- * joint step, fmu.h): the step's linear system A a = rhs (nv x nv, row-major; a the accelerations),
+ * joint step, joint_step.h): the step's linear system A a = rhs (nv x nv, row-major; a the accelerations),
  * and the step completed with the accelerations solved for. */
 void mujoco_implicit_system(MujocoModel *mj, double h, const MujocoPort *ports,
                             const double *const K[], const double *const D[], int nports,
@@ -98,9 +99,11 @@ void mujoco_use_implicit_ports(MujocoModel *mj);
 /* Id of a named object, logging an error that names it when it is missing (returns -1). */
 int mujoco_id(const Instance *inst, const MujocoModel *mj, mjtObj type, const char *name);
 
-/* True if the simulation has not diverged since the last call: every qpos/qvel is finite and MuJoCo
- * has not reset a bad state (it does so silently, only counting a warning). Otherwise logs why. */
-bool mujoco_finite(const Instance *inst, MujocoModel *mj);
+/* The one divergence check of the FMUs, after each step: true if MuJoCo has reported no new bad
+ * position, velocity or acceleration since the last call (it resets such a state, or keeps it with
+ * mjDSBL_AUTORESET, and only counts a warning), every qpos/qvel is finite and no joint moves
+ * faster than mj->max_speed. Otherwise logs why, naming the joint. */
+bool mujoco_stable(const Instance *inst, MujocoModel *mj);
 
 /* Note: mj_setConst recomputes the flags MuJoCo uses to skip frame arithmetic of sites and bodies;
  * a site rotated after it runs needs its flag cleared, or MuJoCo ignores the rotation. */

@@ -53,7 +53,7 @@ int model_joint_size(const Instance *inst) { return 3; }
 
 /* A fixed mass states a = 0 and no port motion, so the caller's solve leaves it at rest. */
 fmi2Status model_joint_system(Instance *inst, double h, double *A, double *b, double *J,
-                              double twist[JOINT_PORT]) {
+                              double twist[EXOCOSIM_JOINT_PORT]) {
     const ModelVariables *v = &inst->v;
     if (fails_now(inst)) return fmi2Error;
     bool moves = v->mode != MODE_FIXED;
