@@ -162,8 +162,16 @@ def _variables(args: argparse.Namespace) -> int:
         rows.append((v.name, kind, v.causality, v.variability, v.unit or "-",
                      _start_text(v), v.description))
     widths = [max(len(r[i]) for r in rows) for i in range(6)]
+    named = {v.name: v.element_descriptions for v in iface.variables.values()
+             if len(v.shape) == 1 and v.element_descriptions}
+    shown = set()
     for row in rows:
         print("  ".join(cell.ljust(w) for cell, w in zip(row, widths)) + "  " + row[6])
+        elements = named.get(row[0], [])
+        if elements:  # in full the first time, then by name
+            names = [e.split(" (")[0] for e in elements]
+            print("    elements: " + ", ".join(names if tuple(names) in shown else elements))
+            shown.add(tuple(names))
     return EXIT_OK
 
 

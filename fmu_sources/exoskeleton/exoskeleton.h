@@ -8,7 +8,7 @@
 
 #include "mujoco_model.h"
 
-#define EXO_DOF 6
+#define EXO_DOF Q_E_SIZE /* joints (variables.h, from model.yaml) */
 
 typedef struct {
     MujocoModel mj;

@@ -12,8 +12,10 @@
 
 #include <stdbool.h>
 
-#define HUMAN_DOF 12
-#define HUMAN_MUSCLES 42
+#include "variables.h" /* generated from model.yaml: the numbers of joints and muscles */
+
+#define HUMAN_DOF JOINT_COUNT
+#define HUMAN_MUSCLES MUSCLE_COUNT
 
 /* The kinematic synergies of eq. (5): q_H ≈ W q_L + q̄ with the first s columns of W. */
 typedef struct {

@@ -30,6 +30,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import least_squares
 
+from master.fmu import declaration
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 DEFAULT_OSIM = REPO.parent / "shared" / "reference" / "das4_v4.osim"
@@ -49,8 +51,7 @@ SEGMENTS = {
 HAND_ROOT = "proximal_row"      # DAS4 carpal row; it and everything distal form the rigid hand
 HAND_FRAME = "palm"             # the hand body's frame is the DAS4 palm frame (wrist flexion 0)
 WRIST_COORDINATE = "flexion"    # DAS4 radiocarpal flexion -> hinge RC_x
-JOINT_ORDER = ["SC_y", "SC_z", "SC_x", "AC_y", "AC_z", "AC_x", "GH_y", "GH_z", "GH_yy",
-               "EL_x", "PS_y", "RC_x"]
+JOINT_ORDER = declaration.load(HERE / "model.yaml").names("joint")  # the FMU's joints, in order
 
 # Scapulothoracic gliding plane and conoid ligament of the DAS3 real-time model, in the DAS thorax
 # and scapula/clavicle frames (reference/human_model_facts.md).

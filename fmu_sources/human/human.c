@@ -11,10 +11,11 @@
  * The activations come from the input, are zero, or are integrated by the muscle-force controller
  * (controller.c) as a state of this FMU, together with the effort ξ = ∫ u dt (eq. 16).
  *
- * The model file resources/human.xml provides: 12 hinge joints in the order of HUMAN_JOINTS,
- * 42 spatial tendons (the muscle elements) whose 6 user numbers are F_max [N], optimal fibre length
- * [m], tendon slack length [m], pennation at optimal length [rad], maximum contraction velocity
- * [optimal lengths/s], passive slack length [optimal lengths], and the sites hand_grip (H_c), TS,
+ * The model file resources/human.xml provides: the hinge joints of JOINT_NAMES and the spatial
+ * tendons (the muscle elements) of MUSCLE_NAMES, in order (both lists from model.yaml), each
+ * tendon with 6 user numbers F_max [N], optimal fibre length [m], tendon slack length [m],
+ * pennation at optimal length [rad], maximum contraction velocity [optimal lengths/s], passive
+ * slack length [optimal lengths]; and the sites hand_grip (H_c), TS,
  * AI, conoid_clavicle, conoid_scapula and thorax_ellipsoid (size = radii). */
 #include <math.h>
 #include <stdlib.h>
@@ -28,9 +29,6 @@
 
 #define NQ HUMAN_DOF
 #define NM HUMAN_MUSCLES
-
-static const char *const HUMAN_JOINTS[NQ] = {"SC_y", "SC_z", "SC_x", "AC_y",  "AC_z", "AC_x",
-                                             "GH_y", "GH_z", "GH_yy", "EL_x", "PS_y", "RC_x"};
 
 /* Scapulothoracic gliding of the DAS3 real-time model (reference/human_model_facts.md), unless the
  * model file overrides a number with a <custom><numeric> of the same name. DAS3 smooths its
@@ -111,12 +109,17 @@ static bool check_joints(const Instance *inst, const mjModel *m) {
         return false;
     }
     for (int j = 0; j < NQ; j++) {
-        int id = mj_name2id(m, mjOBJ_JOINT, HUMAN_JOINTS[j]);
+        int id = mj_name2id(m, mjOBJ_JOINT, JOINT_NAMES[j]);
         if (id != j || m->jnt_type[j] != mjJNT_HINGE) {
-            log_error(inst, "human.xml: joint %d must be the hinge %s", j + 1, HUMAN_JOINTS[j]);
+            log_error(inst, "human.xml: joint %d must be the hinge %s", j + 1, JOINT_NAMES[j]);
             return false;
         }
     }
+    for (int i = 0; i < NM; i++)
+        if (mj_name2id(m, mjOBJ_TENDON, MUSCLE_NAMES[i]) != i) {
+            log_error(inst, "human.xml: tendon %d must be the muscle %s", i + 1, MUSCLE_NAMES[i]);
+            return false;
+        }
     return true;
 }
 
@@ -276,7 +279,7 @@ fmi2Status model_initialize(Instance *inst) {
         if (m->jnt_limited[j] && (inst->v.q_H0[j] < m->jnt_range[2 * j] ||
                                   inst->v.q_H0[j] > m->jnt_range[2 * j + 1]))
             log_warning(inst, "q_H0[%d] = %g rad (%s) is outside the joint range [%g, %g]", j + 1,
-                        inst->v.q_H0[j], HUMAN_JOINTS[j], m->jnt_range[2 * j],
+                        inst->v.q_H0[j], JOINT_NAMES[j], m->jnt_range[2 * j],
                         m->jnt_range[2 * j + 1]);
     }
     return fmi2OK;

@@ -4,17 +4,37 @@ description: >-
   conoid ligament, and the muscle-space motor controller (latent-space or joint-space trajectory
   control with a muscle-force loop). World frame = thorax frame, z up, SI units.
 mujoco: true
-joint_step: true  # the monolithic algorithm can integrate it jointly with a partner (fmu.h)
+joint_step: true  # the monolithic algorithm can integrate it jointly with a partner (joint_step.h)
+elements:  # the names of the joints (human.xml's hinges) and muscles (its tendons), in order
+  joint:
+    - SC_y: sternoclavicular, clavicle protraction
+    - SC_z: sternoclavicular, clavicle elevation
+    - SC_x: sternoclavicular, clavicle axial rotation
+    - AC_y: acromioclavicular, scapula protraction
+    - AC_z: acromioclavicular, scapula lateral rotation
+    - AC_x: acromioclavicular, scapula tilt
+    - GH_y: glenohumeral, plane of elevation
+    - GH_z: glenohumeral, humeral elevation
+    - GH_yy: glenohumeral, humeral axial rotation
+    - EL_x: humeroulnar, elbow flexion
+    - PS_y: radioulnar, forearm pronation
+    - RC_x: radiocarpal, wrist flexion
+  muscle: [trap_upper, trap_middle, trap_lower, lev_scap, pect_min, rhomb_minor, rhomb_major,
+           serr_ant_upper, serr_ant_middle, serr_ant_lower, delt_ant, delt_mid, delt_post, coracobr,
+           infra_upper, infra_lower, ter_min, ter_maj, supra, subscap_upper, subscap_lower,
+           lat_dorsi_upper, lat_dorsi_lower, pect_maj_clav, pect_maj_stern, pect_maj_cost, bic_long,
+           bic_short, tric_long, tric_lat, tric_med, brachialis, brachiorad, pron_teres, supinator,
+           pron_quad, anconeus, ECRL, ECRB, ECU, FCR, FCU]
 variables:
   # ---- parameters: plant ----
   - name: q_H0
+    elements: joint
     causality: parameter
     variability: fixed
     start: [-0.596228, 0.140103, 0.514755, 0.929338, -0.0686358, -0.190271, 0.93, 0.4, -0.84, 1.47, 0.83, -0.3]
     unit: rad
     description: >-
-      initial joint angles SC_y SC_z SC_x AC_y AC_z AC_x GH_y GH_z GH_yy EL_x PS_y RC_x
-      (default = the model file's keyframe 'home', a pre-drilling posture)
+      initial joint angle (default = the model file's keyframe 'home', a pre-drilling posture)
   - name: payload_mass
     causality: parameter
     variability: fixed
@@ -36,6 +56,7 @@ variables:
     unit: m
     description: position of the payload's centre of mass relative to H_c, in the H_c site frame
   - name: strength
+    elements: muscle
     causality: parameter
     variability: tunable
     shape: 42
@@ -68,6 +89,7 @@ variables:
       source of the activations u: activation = input u_in, passive = 0, latent = eq. 6-9,
       joint = eq. 11 and 9
   - name: W
+    elements: [joint, null]
     causality: parameter
     variability: fixed
     shape: [12, 12]
@@ -94,12 +116,14 @@ variables:
     max: 12
     description: latent-space dimension (the paper identifies s = 2)
   - name: q_bar
+    elements: joint
     causality: parameter
     variability: fixed
     start: [-0.596228, 0.140103, 0.514755, 0.929338, -0.0686358, -0.190271, 0.93, 0.4, -0.84, 1.47, 0.83, -0.3]
     unit: rad
     description: mean posture of the demonstration, the origin of the latent space (eq. 5, 7)
   - name: K_ML
+    elements: muscle
     causality: parameter
     variability: tunable
     shape: 42
@@ -108,6 +132,7 @@ variables:
     unit: N/m
     description: per-muscle stiffness of the latent-space trajectory law (eq. 6; paper 4 MN/m)
   - name: D_ML
+    elements: muscle
     causality: parameter
     variability: tunable
     shape: 42
@@ -116,6 +141,7 @@ variables:
     unit: N.s/m
     description: per-muscle damping of the latent-space trajectory law (eq. 6; paper 60 kN s/m)
   - name: K_MP
+    elements: muscle
     causality: parameter
     variability: tunable
     shape: 42
@@ -124,6 +150,7 @@ variables:
     unit: N/m
     description: per-muscle stiffness of the null-space posture law (eq. 7; paper 4 MN/m)
   - name: D_MP
+    elements: muscle
     causality: parameter
     variability: tunable
     shape: 42
@@ -132,6 +159,7 @@ variables:
     unit: N.s/m
     description: per-muscle damping of the null-space posture law (eq. 7; paper 60 kN s/m)
   - name: K_MJ
+    elements: muscle
     causality: parameter
     variability: tunable
     shape: 42
@@ -140,6 +168,7 @@ variables:
     unit: N/m
     description: per-muscle stiffness of the joint-space trajectory law (eq. 11; paper 4 MN/m)
   - name: D_MJ
+    elements: muscle
     causality: parameter
     variability: tunable
     shape: 42
@@ -148,6 +177,7 @@ variables:
     unit: N.s/m
     description: per-muscle damping of the joint-space trajectory law (eq. 11; paper 60 kN s/m)
   - name: T_inv
+    elements: muscle
     causality: parameter
     variability: tunable
     shape: 42
@@ -209,16 +239,19 @@ variables:
     unit: rad/s
     description: desired latent velocities (first s used; latent mode)
   - name: q_Hd
+    elements: joint
     causality: input
     start: [-0.596228, 0.140103, 0.514755, 0.929338, -0.0686358, -0.190271, 0.93, 0.4, -0.84, 1.47, 0.83, -0.3]
     unit: rad
     description: desired joint angles (joint mode)
   - name: qd_Hd
+    elements: joint
     causality: input
     start: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
     unit: rad/s
     description: desired joint velocities (joint mode)
   - name: u_in
+    elements: muscle
     causality: input
     shape: 42
     start: 0
@@ -226,11 +259,13 @@ variables:
     description: muscle activations in activation mode (clipped to [0, 1])
   # ---- outputs ----
   - name: q_H
+    elements: joint
     causality: output
     shape: 12
     unit: rad
     description: joint angles
   - name: qd_H
+    elements: joint
     causality: output
     shape: 12
     unit: rad/s
@@ -246,39 +281,46 @@ variables:
     unit: "1"
     description: twist of H_c (linear velocity m/s, angular velocity rad/s; world frame)
   - name: u
+    elements: muscle
     causality: output
     shape: 42
     feedthrough: true
     unit: "1"
     description: muscle activations in [0, 1]
   - name: l_M
+    elements: muscle
     causality: output
     shape: 42
     unit: m
     description: musculotendon lengths
   - name: ld_M
+    elements: muscle
     causality: output
     shape: 42
     unit: m/s
     description: musculotendon lengthening velocities
   - name: F_M
+    elements: muscle
     causality: output
     shape: 42
     feedthrough: true
     unit: N
     description: muscle forces along the musculotendon paths (eq. 4)
   - name: Psi
+    elements: muscle
     causality: output
     shape: 42
     unit: N
     description: force-activation slope dF_M/du (eq. 10)
   - name: tau_M
+    elements: joint
     causality: output
     shape: 12
     feedthrough: true
     unit: N.m
     description: joint torques of the muscles J_M^T F_M
   - name: J_M
+    elements: [muscle, joint]
     causality: output
     shape: [42, 12]
     unit: m
@@ -308,11 +350,13 @@ variables:
       work done on the body by the soft joint limits since the start (negative: energy they
       dissipated); energy - limit_work is conserved when damping is off
   - name: xi
+    elements: muscle
     causality: output
     shape: 42
     unit: s
     description: muscle effort, the time integral of u since the start (eq. 16)
   - name: F_Md
+    elements: muscle
     causality: output
     shape: 42
     feedthrough: true

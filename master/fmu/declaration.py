@@ -47,6 +47,8 @@ class Variable:
     items: list[str] = field(default_factory=list)
     feedthrough: bool = False
     first_vr: int = 0
+    # per axis, the named list (Declaration.element_lists) its elements are, or None
+    element_lists: tuple[str | None, ...] = ()
 
     @property
     def size(self) -> int:
@@ -59,6 +61,29 @@ class Variable:
         ranges = [range(1, n + 1) for n in self.shape]
         return [f"{self.name}[{','.join(map(str, idx))}]" for idx in itertools.product(*ranges)]
 
+    def element_descriptions(self, lists: dict[str, list[Element]]) -> list[str]:
+        """FMI descriptions of the scalar elements, row-major: the variable's description, and
+        for an element of named axes which elements it is ("joint angle: GH_z (humeral
+        elevation)")."""
+        if not any(self.element_lists):
+            return [self.description] * self.size
+        axes = [lists[key] if key else [None] * n
+                for key, n in zip(self.element_lists, self.shape)]
+        return [f"{self.description}: " + ", ".join(e.label for e in combination if e)
+                for combination in itertools.product(*axes)]
+
+
+@dataclass(frozen=True)
+class Element:
+    """One named element of a list in model.yaml's ``elements`` (a joint, a muscle)."""
+
+    name: str
+    description: str = ""
+
+    @property
+    def label(self) -> str:
+        return f"{self.name} ({self.description})" if self.description else self.name
+
 
 @dataclass
 class Declaration:
@@ -68,9 +93,10 @@ class Declaration:
     description: str
     uses_mujoco: bool
     variables: list[Variable]
-    joint_step: bool = False  # the model offers the joint implicit step (fmu.h, "Joint steps")
+    joint_step: bool = False  # the model offers the joint implicit step (shared/joint_step.h)
     stop_time: float = 1.0
     step_size: float = 0.001
+    element_lists: dict[str, list[Element]] = field(default_factory=dict)  # by key: joint, muscle
 
     @property
     def guid(self) -> str:
@@ -81,6 +107,10 @@ class Declaration:
 
     def variable(self, name: str) -> Variable:
         return next(v for v in self.variables if v.name == name)
+
+    def names(self, key: str) -> list[str]:
+        """The element names of a named list of model.yaml's ``elements`` (e.g. the joints)."""
+        return [e.name for e in self.element_lists[key]]
 
     @property
     def has_internal_step(self) -> bool:
@@ -94,9 +124,10 @@ def load(path: Path) -> Declaration:
         data = yaml.safe_load(f)
     if not isinstance(data, dict) or "variables" not in data:
         raise DeclarationError(f"{path}: expected a mapping with 'variables'")
+    lists = _element_lists(data.get("elements", {}), path)
     variables, vr = [], 1
     for entry in data["variables"]:
-        variable = _variable(entry, path)
+        variable = _variable(entry, path, lists)
         variable.first_vr = vr
         vr += variable.size
         variables.append(variable)
@@ -109,10 +140,33 @@ def load(path: Path) -> Declaration:
                        uses_mujoco=bool(data.get("mujoco", False)), variables=variables,
                        joint_step=bool(data.get("joint_step", False)),
                        stop_time=float(experiment.get("stop_time", 1.0)),
-                       step_size=float(experiment.get("step_size", 0.001)))
+                       step_size=float(experiment.get("step_size", 0.001)), element_lists=lists)
 
 
-def _variable(entry: dict, path: Path) -> Variable:
+def _element_lists(data: Any, path: Path) -> dict[str, list[Element]]:
+    """model.yaml's ``elements``: named lists whose entries are a name or {name: description}."""
+    if not isinstance(data, dict):
+        raise DeclarationError(f"{path}: elements must map a list's name to its elements")
+    lists = {}
+    for key, entries in data.items():
+        where = f"{path}: elements {key!r}"
+        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", str(key)) or not isinstance(entries, list):
+            raise DeclarationError(f"{where}: expected a C identifier naming a list")
+        elements = []
+        for entry in entries:
+            name, description = (next(iter(entry.items())) if isinstance(entry, dict)
+                                 and len(entry) == 1 else (entry, ""))
+            if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name):
+                raise DeclarationError(f"{where}: {entry!r} is not a name or {{name: description}}")
+            elements.append(Element(name, str(description)))
+        names = [e.name for e in elements]
+        if len(set(names)) != len(names):
+            raise DeclarationError(f"{where}: a name appears twice")
+        lists[str(key)] = elements
+    return lists
+
+
+def _variable(entry: dict, path: Path, lists: dict[str, list[Element]]) -> Variable:
     name = entry.get("name", "?")
     where = f"{path}: variable {name!r}"
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", str(name)):
@@ -139,7 +193,27 @@ def _variable(entry: dict, path: Path) -> Variable:
     return Variable(name=name, type=vtype, causality=causality, variability=variability,
                     shape=shape, start=start, unit=str(entry["unit"]) if "unit" in entry else None,
                     description=entry["description"], min=entry.get("min"), max=entry.get("max"),
-                    items=items, feedthrough=bool(entry.get("feedthrough", False)))
+                    items=items, feedthrough=bool(entry.get("feedthrough", False)),
+                    element_lists=_axes(entry, shape, lists, where))
+
+
+def _axes(entry: dict, shape: tuple[int, ...], lists: dict[str, list[Element]],
+          where: str) -> tuple[str | None, ...]:
+    """A variable's ``elements``: a list's name for a vector, [rows, columns] (None for an unnamed
+    axis) for a matrix; each named axis as long as its list."""
+    axes = entry.get("elements")
+    if axes is None:
+        return ()
+    axes = tuple(axes) if isinstance(axes, list) else (axes,)
+    if len(axes) != len(shape):
+        raise DeclarationError(f"{where}: elements needs one list name per axis of shape {shape}")
+    for key, n in zip(axes, shape):
+        if key is not None and key not in lists:
+            raise DeclarationError(f"{where}: elements {key!r} is not a list of 'elements'")
+        if key is not None and len(lists[key]) != n:
+            raise DeclarationError(f"{where}: elements {key!r} has {len(lists[key])} names for "
+                                   f"{n} elements")
+    return axes
 
 
 def _shape(entry: dict, where: str) -> tuple[int, ...]:
@@ -195,8 +269,9 @@ def model_description(decl: Declaration) -> str:
     """The FMI 2.0 modelDescription.xml of a declaration."""
     index, scalar_rows, outputs, initial_unknowns, inputs = 1, [], [], [], []
     for v in decl.variables:
+        descriptions = v.element_descriptions(decl.element_lists)
         for i, element in enumerate(v.element_names()):
-            scalar_rows.append(_scalar_variable(decl, v, i, element))
+            scalar_rows.append(_scalar_variable(decl, v, i, element, descriptions[i]))
             if v.causality == "output":
                 outputs.append((index, v))
             if v.causality in ("output", "calculatedParameter"):
@@ -255,9 +330,9 @@ def model_description(decl: Declaration) -> str:
     return "\n".join(lines)
 
 
-def _scalar_variable(decl: Declaration, v: Variable, i: int, element: str) -> str:
+def _scalar_variable(decl: Declaration, v: Variable, i: int, element: str, description: str) -> str:
     attrs = (f'name={quoteattr(element)} valueReference="{v.first_vr + i}"'
-             f' description={quoteattr(v.description)} causality="{v.causality}"'
+             f' description={quoteattr(description)} causality="{v.causality}"'
              f' variability="{v.variability}"')
     if v.causality == "parameter" or (v.causality == "local" and v.start is not None):
         attrs += ' initial="exact"'
@@ -293,7 +368,7 @@ def _xml_value(vtype: str, value: Any) -> str:
 
 def c_header(decl: Declaration) -> str:
     """The generated C header: the ModelVariables struct, the value-reference table, start values."""
-    fields, consts, table, starts, output_ranges = [], [], [], [], []
+    fields, consts, sizes, table, starts, output_ranges = [], [], [], [], [], []
     for v in decl.variables:
         if v.type == "Real" and v.causality == "output":
             output_ranges.append(f"    {{{v.first_vr - 1}, {v.size}}}, /* {v.name} */")
@@ -303,6 +378,7 @@ def c_header(decl: Declaration) -> str:
         fields.append(f"    {C_TYPE[v.type]} {v.name}{dims}; /* {_c_comment(v)} */")
         consts += [f"#define {v.name.upper()}_{_c_name(item)} {k}"
                    for k, item in enumerate(v.items, start=1)]
+        sizes += _size_constants(v)
         for i in range(v.size):
             table.append(_table_row(v, i))
             if v.start is not None:
@@ -319,6 +395,8 @@ def c_header(decl: Declaration) -> str:
         f"#define HAS_JOINT_STEP {int(decl.joint_step)}",
         f"#define STRING_CAPACITY {STRING_CAPACITY}", "",
         *consts, "",
+        "/* Sizes of the vector and matrix variables. */", *sizes, "",
+        *_element_names(decl),
         "typedef struct {", *fields, "} ModelVariables;", "",
         "typedef enum { TYPE_REAL, TYPE_INTEGER, TYPE_BOOLEAN, TYPE_STRING } VariableType;",
         "typedef enum { CAUSALITY_PARAMETER, CAUSALITY_CALCULATED_PARAMETER, CAUSALITY_INPUT,",
@@ -345,6 +423,27 @@ def c_header(decl: Declaration) -> str:
         "    memset(v, 0, sizeof(*v));", *starts, "}", "",
         "#endif", "",
     ])
+
+
+def _size_constants(v: Variable) -> list[str]:
+    if not v.shape:
+        return []
+    lines = [f"#define {v.name.upper()}_SIZE {v.size}"]
+    if len(v.shape) == 2:
+        lines += [f"#define {v.name.upper()}_ROWS {v.shape[0]}",
+                  f"#define {v.name.upper()}_COLS {v.shape[1]}"]
+    return lines
+
+
+def _element_names(decl: Declaration) -> list[str]:
+    """Each named list of elements: its length and its names, in order."""
+    lines = []
+    for key, elements in decl.element_lists.items():
+        names = ", ".join(f'"{e.name}"' for e in elements)
+        lines += [f"#define {key.upper()}_COUNT {len(elements)}",
+                  f"static const char *const {key.upper()}_NAMES[{key.upper()}_COUNT] = {{{names}}};",
+                  ""]
+    return lines
 
 
 def _c_name(item: str) -> str:

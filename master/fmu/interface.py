@@ -8,6 +8,7 @@ modelDescription.xml with FMPy and groups its scalars accordingly.
 from __future__ import annotations
 
 import hashlib
+import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,6 +40,8 @@ class Variable:
     description: str
     items: list[str] = field(default_factory=list)  # Enumeration item names; item k has value k+1
     feedthrough: bool = False  # an output that depends directly on inputs
+    # which joint, muscle, ... each element is, where model.yaml names them (else empty)
+    element_descriptions: list[str] = field(default_factory=list)
 
     @property
     def size(self) -> int:
@@ -119,14 +122,28 @@ def _group(md: ModelDescription, path: Path) -> dict[str, Variable]:
         items = [item.name for item in declared.items] if first.type == "Enumeration" and declared \
             else []
         starts = [_start(sv) for sv in svs]
+        description, element_descriptions = _descriptions([sv.description or "" for sv in svs])
         feedthrough = first.causality == "output" and any(
             depends.get(sv.name) is None or len(depends.get(sv.name)) > 0 for sv in svs)
         variables[base] = Variable(
             name=base, type=first.type, causality=first.causality, variability=first.variability,
             shape=shape, vrs=[sv.valueReference for sv in svs],
             start=None if any(s is None for s in starts) else starts, unit=unit,
-            description=first.description or "", items=items, feedthrough=feedthrough)
+            description=description, items=items, feedthrough=feedthrough,
+            element_descriptions=element_descriptions)
     return variables
+
+
+def _descriptions(texts: list[str]) -> tuple[str, list[str]]:
+    """The variable's description and its elements' own parts, from the elements' descriptions:
+    "joint angles: SC_y (...)", "joint angles: SC_z (...)" give "joint angles" and "SC_y (...)", ...
+    (the convention of master.fmu.declaration)."""
+    if len(set(texts)) <= 1:
+        return (texts[0] if texts else ""), []
+    cut = os.path.commonprefix(texts).rfind(": ")
+    if cut < 0:
+        return texts[0], []
+    return texts[0][:cut], [text[cut + 2:] for text in texts]
 
 
 def _start(sv) -> object:

@@ -24,9 +24,10 @@ matplotlib.use("Agg")  # files only, no display
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from master.fmu import build, declaration  # noqa: E402
 from master.paper import analysis  # noqa: E402
 from master.paper.analysis import AnalysisError, Run  # noqa: E402
-from master.paper.demonstration import DEFAULT_MODEL, SYNERGY_FILE  # noqa: E402
+from master.paper.demonstration import SYNERGY_FILE  # noqa: E402
 from master.paper.synergies import Synergies  # noqa: E402
 
 PAPER_K_T = 5000.0                  # N/m, the paper's translational coupling stiffness (Fig. 6)
@@ -65,14 +66,8 @@ def effort_cases(runs: list[Run]) -> dict[tuple[bool, bool], Run]:
 
 
 def muscle_names(count: int) -> list[str]:
-    """Names of the human model's muscle elements (its tendons, in the FMU's order)."""
-    import mujoco
-
-    try:
-        model = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
-        names = [model.tendon(i).name for i in range(model.ntendon)]
-    except ValueError:
-        names = []
+    """Names of the human FMU's muscles, in its order (declared in its model.yaml)."""
+    names = declaration.load(build.SOURCES / "human" / "model.yaml").names("muscle")
     return names if len(names) == count else [f"muscle {i + 1}" for i in range(count)]
 
 

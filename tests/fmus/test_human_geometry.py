@@ -18,6 +18,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from master.fmu import declaration
 from tests.conftest import REFERENCE
 
 HUMAN = Path(__file__).resolve().parents[2] / "fmu_sources" / "human"
@@ -36,7 +37,8 @@ def _load_converter():
 
 CONVERTER = _load_converter()
 C = CONVERTER.C  # OpenSim -> MuJoCo axes, as the converter uses them
-JOINTS = ["SC_y", "SC_z", "SC_x", "AC_y", "AC_z", "AC_x", "GH_y", "GH_z", "GH_yy", "EL_x", "PS_y", "RC_x"]
+DECLARATION = declaration.load(HUMAN / "model.yaml")
+JOINTS = DECLARATION.names("joint")
 SEGMENTS = {"clavicle": "clavicle_r", "scapula": "scapula_r", "humerus": "humerus_r", "ulna": "ulna_r",
             "radius": "radius_r", "hand": "palm"}
 
@@ -226,8 +228,10 @@ def test_muscle_jacobian_is_minus_length_gradient(mj):
 
 
 def test_joints_tendons_and_sites(mj):
+    """The model file's hinges and tendons are model.yaml's joints and muscles, in order."""
     model, _ = mj
     assert [model.joint(j).name for j in range(model.njnt)] == JOINTS
+    assert [model.tendon(i).name for i in range(model.ntendon)] == DECLARATION.names("muscle")
     assert all(model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE) and all(model.jnt_limited)
     assert [model.body(b).name for b in range(1, model.nbody)] == list(SEGMENTS)
     assert model.ntendon == 42 and model.nuser_tendon == 6

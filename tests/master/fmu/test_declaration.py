@@ -37,10 +37,11 @@ def test_every_variable_has_unit_and_description(fmus):
                 assert v.unit, (name, v.name)
 
 
-def write_yaml(tmp_path: Path, variables: list[dict]) -> Path:
+def write_yaml(tmp_path: Path, variables: list[dict], **more) -> Path:
     folder = tmp_path / "m"
     folder.mkdir()
-    (folder / "model.yaml").write_text(yaml.safe_dump({"description": "d", "variables": variables}))
+    (folder / "model.yaml").write_text(yaml.safe_dump({"description": "d", "variables": variables,
+                                                       **more}))
     return folder / "model.yaml"
 
 
@@ -82,3 +83,52 @@ def test_enumeration_items_become_c_constants_and_an_xml_type(tmp_path):
     xml = declaration.model_description(decl)
     assert '<Item name="gravity_compensation" value="2"/>' in xml
     assert 'start="2"' in xml
+
+
+JOINTS = {"joint": [{"GH_z": "humeral elevation"}, "EL_x"], "muscle": ["delt_mid", "bic_long", "tric_med"]}
+
+
+def test_named_elements_describe_each_scalar_and_give_c_names_and_sizes(tmp_path):
+    decl = declaration.load(write_yaml(tmp_path, [
+        {"name": "q", "causality": "output", "shape": 2, "elements": "joint", "unit": "rad",
+         "description": "joint angle"},
+        {"name": "J", "causality": "output", "shape": [3, 2], "elements": ["muscle", "joint"],
+         "unit": "m", "description": "muscle Jacobian"},
+        {"name": "W", "causality": "output", "shape": [2, 4], "elements": ["joint", None],
+         "unit": "1", "description": "synergies"}], elements=JOINTS))
+    assert decl.names("joint") == ["GH_z", "EL_x"]
+    xml = declaration.model_description(decl)
+    assert 'description="joint angle: GH_z (humeral elevation)"' in xml
+    assert 'description="joint angle: EL_x"' in xml
+    assert 'name="J[3,1]" valueReference="7" description="muscle Jacobian: tric_med, GH_z ' \
+        '(humeral elevation)"' in xml
+    assert 'name="W[2,4]" valueReference="16" description="synergies: EL_x"' in xml
+    header = declaration.c_header(decl)
+    assert "#define Q_SIZE 2" in header and "#define J_ROWS 3" in header
+    assert "#define J_COLS 2" in header and "#define W_SIZE 8" in header
+    assert "#define JOINT_COUNT 2" in header
+    assert 'JOINT_NAMES[JOINT_COUNT] = {"GH_z", "EL_x"};' in header
+
+
+@pytest.mark.parametrize("entry, message", [
+    ({"shape": 3, "elements": "joint"}, "has 2 names for 3 elements"),
+    ({"shape": 2, "elements": "bone"}, "'bone' is not a list"),
+    ({"shape": [2, 2], "elements": "joint"}, "one list name per axis"),
+])
+def test_bad_element_lists_are_rejected(tmp_path, entry, message):
+    variable = {"name": "q", "causality": "output", "unit": "rad", "description": "d", **entry}
+    with pytest.raises(declaration.DeclarationError, match=message):
+        declaration.load(write_yaml(tmp_path, [variable], elements=JOINTS))
+
+
+def test_the_interface_separates_a_variable_and_its_elements(fmus):
+    """What `exocosim variables` shows: the FMU's descriptions split back into the variable's and
+    its elements' (the human's joints and muscles as its model.yaml names them)."""
+    from master.fmu import interface
+
+    decl = declaration.load(build.SOURCES / "human" / "model.yaml")
+    variables = interface.read(fmus["human"]).variables
+    assert variables["q_H"].description == decl.variable("q_H").description
+    assert variables["q_H"].element_descriptions[7] == "GH_z (glenohumeral, humeral elevation)"
+    assert variables["xi"].element_descriptions == decl.names("muscle")
+    assert variables["energy"].element_descriptions == []
