@@ -2,6 +2,7 @@ description: >-
   Drilling process wrench (Kuehn et al. 2018, eq. 15): a constant wrench in the task frame during each
   drilling cycle, from wall contact t1 to maximum depth t2, zero otherwise; rotated into the world frame.
 mujoco: false
+default_experiment: {stop_time: 10.0, step_size: 0.05}  # both drilling cycles
 variables:
   - name: force
     causality: parameter

@@ -1,5 +1,5 @@
-"""What every FMU of the project must do: validate, simulate alone, roll back, serialize, reject
-bad calls, and free its memory."""
+"""What every FMU of the project must do: validate, simulate alone (and reproduce its golden output),
+roll back, serialize, reject bad calls, and free its memory."""
 
 import ctypes
 
@@ -10,6 +10,7 @@ from fmpy.validation import validate_fmu
 
 from master.fmu import build
 from tests.conftest import Fmu
+from tests.fmus import golden
 
 NAMES = list(build.source_dirs())
 
@@ -41,6 +42,17 @@ def test_simulates_alone_with_its_defaults(fmus, name):
     assert result["time"][-1] == pytest.approx(stop)
     for column in result.dtype.names:
         assert np.all(np.isfinite(result[column].astype(float))), column
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_short_run_reproduces_its_golden_output(fmus, name):
+    """The standalone run of tests/fmus/golden.py gives the numbers stored in golden.csv (after a
+    change meant to change them: python -m tests.fmus.golden NAME)."""
+    columns, rows = golden.simulate(fmus[name])
+    expected_columns, expected = golden.stored(name)
+    assert columns == expected_columns
+    assert rows.shape == expected.shape
+    np.testing.assert_allclose(rows, expected, rtol=1e-10, atol=1e-12)
 
 
 @pytest.mark.parametrize("name", NAMES)
