@@ -3,7 +3,7 @@
     python fmu_sources/exoskeleton/make_model.py [--out PATH]
 
 Kinematics: the modified Denavit-Hartenberg table (Khalil-Kleinfinger) of the KAS5 "3rd Arm"
-(Schappler, Lilge, Haddadin, IFToMM WC 2019, companion code; reference/exoskeleton_3rd_arm.md).
+(Schappler, Lilge, Haddadin, IFToMM WC 2019, and its companion code KAS5m2_parameter_mdh.m).
 The MDH transform of joint j is T_j = Rx(alpha_j) Tx(a_j) Rz(theta_j + q_j) Tz(d_j). Rz(q) and Tz(d)
 commute, so T_j = [Rx(alpha_j) Tx(a_j) Rz(theta_j) Tz(d_j)] Rz(q_j): each MuJoCo body is MDH frame j,
 placed in its parent at pos = (a, -d sin(alpha), d cos(alpha)) and quat = Rx(alpha) Rz(theta), with
@@ -35,7 +35,7 @@ import yaml
 HERE = Path(__file__).resolve().parent
 DEFAULT_OUT = HERE / "resources" / "exoskeleton.xml"
 
-# Lengths of the KAS5 main chain [m] (reference/exoskeleton_3rd_arm.md).
+# Lengths of the KAS5 main chain [m] (the companion code, from the CAD model).
 L1, L2, L3, L5, L11, L12, L15, L19 = 0.1010, 0.1480, 0.0480, 0.2574, 0.0430, 0.0430, 0.2658, 0.0500
 
 # MDH rows (body, joint or None, alpha, a, theta offset, d). Frame 6 is rigid (q6' = 0).

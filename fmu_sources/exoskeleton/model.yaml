@@ -5,7 +5,7 @@ description: >-
   controller of eq. 2. World frame = thorax frame (x anterior, y left, z up), SI units.
   docs/exoskeleton.md describes the model and its assumptions.
 mujoco: true
-joint_step: true  # the monolithic algorithm can integrate it jointly with a partner (fmu.h)
+joint_step: true  # the monolithic algorithm can integrate it jointly with a partner (joint_step.h)
 default_experiment:
   stop_time: 2.0
   step_size: 0.001
@@ -172,9 +172,10 @@ variables:
   - name: internal_step
     causality: parameter
     variability: fixed
-    # Against the paper's coupling stiffness the handle's rotation is a 2800 rad/s mode, integrated
-    # implicitly by the port: 1 ms damps it numerically, which keeps every study stable but distorts
-    # the coupled drilling motion; the drilling scenarios set 0.25 ms (docs/exoskeleton.md).
+    # Against the paper's coupling stiffness the handle's rotation is a fast mode, integrated
+    # implicitly by the port: the default step damps it numerically, which keeps every study stable
+    # but distorts the coupled drilling motion, so the drilling scenarios set a shorter one
+    # (docs/exoskeleton.md).
     start: 0.001
     min: 1.0e-6
     max: 0.01

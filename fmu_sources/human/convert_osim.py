@@ -54,7 +54,7 @@ WRIST_COORDINATE = "flexion"    # DAS4 radiocarpal flexion -> hinge RC_x
 JOINT_ORDER = declaration.load(HERE / "model.yaml").names("joint")  # the FMU's joints, in order
 
 # Scapulothoracic gliding plane and conoid ligament of the DAS3 real-time model, in the DAS thorax
-# and scapula/clavicle frames (reference/human_model_facts.md).
+# and scapula/clavicle frames (Chadwick et al. 2014).
 THORAX_ELLIPSOID_CENTRE = (0.0, -0.1486, 0.0591)
 THORAX_ELLIPSOID_RADII = (0.147, 0.2079, 0.0944)
 SCAPULA_TS = (-0.1274, -0.0228, -0.0346)

@@ -30,11 +30,10 @@
 #define NQ HUMAN_DOF
 #define NM HUMAN_MUSCLES
 
-/* Scapulothoracic gliding of the DAS3 real-time model (reference/human_model_facts.md), unless the
+/* Scapulothoracic gliding of the DAS3 real-time model (Chadwick et al. 2014), unless the
  * model file overrides a number with a <custom><numeric> of the same name. DAS3 smooths its
  * dimensionless ellipsoid function with eps = 0.01; near the surface that function is about
- * -2 d / r, so in depth the smoothing is eps r / 2 with r the mean radius (0.7 mm for the DAS3
- * thorax). */
+ * -2 d / r, so in depth the smoothing is eps r / 2 with r the mean radius. */
 static const struct {
     const char *name;
     double value;
@@ -413,7 +412,7 @@ static void predict_activation(const Instance *inst, Human *h, double dt) {
  * muscles' force-velocity damping at high activation, the passive fibres, the stiff contact and
  * ligament, and above all the controller, whose damping term D J_M q̇ reaches the muscles through
  * eq. (9) within T and over a step acts like a stiffness h T^-1 D J_M^T J_M (the paper's gains
- * would need h < 0.2 ms explicitly). So each force is taken at the end of the step, to first
+ * would need a far smaller step explicitly). So each force is taken at the end of the step, to first
  * order: τ(q_n+1, q̇_n+1) ≈ τ_n + K h q̇_n+1 + C Δq̇ with K = ∂τ/∂q and C = ∂τ/∂q̇ (for the
  * controller: through the change of F_Md, see controller.h; the change of J_M itself is left
  * out). MuJoCo's step solves (M + h D_joint) Δq̇ = h f; with these forces in f it becomes

@@ -1,7 +1,7 @@
 /* Scapulothoracic gliding, part of h_H in eq. (3): the scapula's points TS (trigonum spinae) and
  * AI (angulus inferior) are kept on or outside an ellipsoid fitted to the thorax by a penalty
  * force, and the conoid ligament holds the scapula to the clavicle (DAS3 real-time model,
- * Chadwick et al. 2014; numbers in reference/human_model_facts.md).
+ * Chadwick et al. 2014, which gives the numbers).
  *
  * Contact of a point p with the ellipsoid (centre c, radii r, rotation R; p' = R^T (p - c)):
  *   f(p)  = sum_i (p'_i / r_i)^2 - 1                  ellipsoid function, < 0 inside

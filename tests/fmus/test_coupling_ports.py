@@ -71,7 +71,7 @@ def test_the_human_hand_held_at_the_paper_stiffness(open_fmu, implicit):
 def test_the_predicted_partner_is_followed_exactly(open_fmu, internal_step):
     """The anchor turns steadily about the exoskeleton's forearm axis (q6, back-drivable), a motion
     the handle can follow freely. Held over each 1 ms communication step, the anchor runs ahead by
-    omega h, which the paper's k_r turns into k_r omega h = 33 N m at every communication point.
+    omega h, which the paper's k_r turns into a moment k_r omega h at every communication point.
     Predicted from its twist to the end of each internal step, the anchor is where the handle is:
     the coupling's moment is just what drives q6 against its viscous friction, d omega, at any
     internal step."""

@@ -456,14 +456,13 @@ def test_passive_arm_conserves_energy(human, model):
     """u = 0, no damping: gravity, passive fibres, scapulothoracic contact and conoid ligament are
     conservative, so the mechanical energy changes only by the work of the soft joint limits (the
     collapsing shoulder girdle lands on them). What is left is the integrator's error (the
-    linearly implicit step dissipates a little: 0.4 J of 3.2 J at 0.5 ms), which shrinks in
-    proportion to the step; a force that is not the gradient of its energy would leave a
+    linearly implicit step dissipates a little), which shrinks in proportion to the step; a force that is not the gradient of its energy would leave a
     residual that does not."""
     deviations = []
     for step in (0.0005, 0.00025, 0.000125):
         fmu = human(q_H0=hanging_arm(model), internal_step=step, **CONSERVATIVE)
         deviations.append(np.abs(energy_balance(fmu, 1.0)).max())
-        assert fmu["limit_work"] < -2.0  # the test exercises the limits: about 4 J
+        assert fmu["limit_work"] < -2.0  # the test exercises the limits
     assert deviations[0] < 1.2  # J
     assert deviations[1] < 0.7 * deviations[0] and deviations[2] < 0.7 * deviations[1]
     assert deviations[2] < 0.35
@@ -577,9 +576,8 @@ def equilibrium(open_fmu, human, model, q, payload: dict | None = None):
 
 @pytest.mark.parametrize("payload", [None, DRILL], ids=["empty hand", "drill in the hand"])
 def test_static_optimization_activations_hold_the_drilling_posture(open_fmu, human, model, payload):
-    """Gravity, the payload's weight and the passive forces are balanced by J_M^T F_M.
-
-    Measured (home posture, 1 s): every joint stays within 0.01 deg, with and without the drill;
+    """Gravity, the payload's weight and the passive forces are balanced by J_M^T F_M: held for
+    1 s in the home posture, every joint stays within 0.1 deg, with and without the drill;
     activations balanced without the drill's weight let the loaded arm move by degrees."""
     q, u = equilibrium(open_fmu, human, model, model.key_qpos[0].copy(), payload)
     drift = np.degrees(np.abs(hold(human, q, u, 1.0, **(payload or {})) - q).max(axis=0))
@@ -592,9 +590,8 @@ def test_static_optimization_activations_hold_the_drilling_posture(open_fmu, hum
 
 def test_static_optimization_activations_hold_the_hanging_arm_until_it_tips(open_fmu, human, model):
     """With the arm hanging the least-effort optimum leaves the shoulder almost without active
-    stiffness: an equilibrium, but not a stable one. Measured: within 0.04 deg for 0.5 s, then the
-    departure grows exponentially (GH 0.3 deg at 0.7 s, 6 deg at 1 s); without activations the arm
-    moves by more than 10 deg within 0.1 s."""
+    stiffness: an equilibrium, but not a stable one. It holds for 0.5 s, after which the departure
+    grows exponentially; without activations the arm moves at once."""
     q, u = equilibrium(open_fmu, human, model, hanging_arm(model))
     path = hold(human, q, u, 0.5)
     assert np.degrees(np.abs(path - q)).max() < 0.1
@@ -642,7 +639,7 @@ def test_payload_moves_like_a_body_fixed_in_the_hand(human, model):
 
 def test_scapula_stays_on_the_thorax_when_the_arm_drops(human, model):
     """The unsupported arm (u = 0) falls from the home posture and the shoulder girdle lands on
-    the thorax: TS and AI sink in by less than 5 mm (k = 20 kN/m; measured 2.2 mm)."""
+    the thorax: TS and AI sink in by less than 5 mm (with DAS3's contact stiffness)."""
     fmu = human(mode=MODES["passive"], q_H0=model.key_qpos[0])
     depths = []
     for _ in range(500):

@@ -63,8 +63,8 @@ def run_latent_motion(fmu, duration: float = 2.0, h: float = 0.002,
 
 
 def test_joint_mode_holds_the_home_posture_under_gravity(human, model):
-    """Measured after 0.5 s: 0.42 deg at AC_y, below 0.15 deg elsewhere (the proportional law
-    needs an error to carry the arm's weight)."""
+    """After 0.5 s every joint is within 0.5 deg of the posture (the proportional law needs an
+    error to carry the arm's weight)."""
     home = model.key_qpos[0]
     fmu = human(mode=MODES["joint"], q_H0=home, q_Hd=home)
     errors, activations, desired = [], [], []
@@ -81,11 +81,9 @@ def test_joint_mode_holds_the_home_posture_under_gravity(human, model):
 
 
 def test_latent_step_and_ramp_are_tracked(human, model):
-    """A 0.1 rad step in q_L,1 at 0.5 s and a 0.2 rad ramp in q_L,2 over 1-1.5 s.
-
-    Measured: the step reaches 90 % in 32 ms and settles within 0.1 mrad, the ramp lags by at
-    most 0.95 mrad; q_H - q_bar stays out of span(W) by 0.009 rad while holding and tracking (the
-    step itself throws it to 0.24 rad for a moment)."""
+    """A 0.1 rad step in q_L,1 at 0.5 s and a 0.2 rad ramp in q_L,2 over 1-1.5 s: the step rises
+    and settles, the ramp is followed, and q_H - q_bar stays close to span(W) while holding and
+    tracking (the step itself throws it out for a moment)."""
     fmu, h = latent(human, model), 0.002
     home = model.key_qpos[0]
     projector = np.eye(12) - W2 @ W2.T
@@ -158,11 +156,10 @@ def test_effort_is_the_time_integral_of_the_activations(human, model):
 
 def test_halving_the_internal_step_changes_the_motion_little(human, model):
     """Convergence of the default step (1 ms) on the latent motion. From rest with zero
-    activations the shoulder girdle sags while the muscles activate (SC_x by 0.3 deg within
-    20 ms); the 1 ms step overshoots this start (SC_x by up to 4.5 deg), which 0.5 ms does not, and
-    has caught up by 0.1 s. Measured largest joint-angle differences after 0.1 s: 0.036 deg
-    between 1 and 0.5 ms, 0.016 deg between 0.5 and 0.25 ms; the total effort of 1 ms and 0.25 ms
-    agrees within 0.5 %."""
+    activations the shoulder girdle sags while the muscles activate; the 1 ms step overshoots this
+    start, which 0.5 ms does not, and has caught up by 0.1 s. After that, halving the step changes
+    the joint angles less each time, and the total effort of 1 ms and 0.25 ms agrees within 0.5 %
+    (the test's bounds)."""
     runs = {step: run_latent_motion(latent(human, model, internal_step=step), duration=1.5,
                                     outputs=("q_H", "xi"))
             for step in (0.001, 0.0005, 0.00025)}
