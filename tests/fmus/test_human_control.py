@@ -12,6 +12,7 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 
+from master.fmu import declaration
 from tests.fmus.test_human import HUMAN, MODES, human, model  # noqa: F401 (fixtures)
 
 # Two synergies of the arm (shoulder elevation and elbow, and a second one with forearm rotation
@@ -223,9 +224,12 @@ class DesiredForces(ctypes.Structure):
 
 @pytest.fixture(scope="module")
 def controller(tmp_path_factory) -> ctypes.CDLL:
-    library = tmp_path_factory.mktemp("controller") / "libcontroller.so"
-    subprocess.run(["cc", "-std=c11", "-O2", "-shared", "-fPIC", str(HUMAN / "controller.c"),
-                    "-o", str(library), "-lm"], check=True)
+    folder = tmp_path_factory.mktemp("controller")
+    library = folder / "libcontroller.so"
+    # controller.h takes the numbers of joints and muscles from the generated variables.h
+    declaration.write_generated(declaration.load(HUMAN / "model.yaml"), folder)
+    subprocess.run(["cc", "-std=c11", "-O2", "-shared", "-fPIC", f"-I{folder}",
+                    str(HUMAN / "controller.c"), "-o", str(library), "-lm"], check=True)
     lib = ctypes.CDLL(str(library))
     array = ctypes.c_double * N
     lib.activation_predict.argtypes = [ctypes.POINTER(DesiredForces), array, array, array, array,
