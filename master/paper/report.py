@@ -28,9 +28,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from master.errors import EXIT_OK  # noqa: E402
+from master.fmu import build, declaration  # noqa: E402
 from master.paper import analysis, topology  # noqa: E402
 from master.paper.analysis import AnalysisError, Run  # noqa: E402
-from master.paper.demonstration import DEFAULT_MODEL, SYNERGY_FILE  # noqa: E402
+from master.paper.demonstration import SYNERGY_FILE  # noqa: E402
 from master.paper.synergies import Synergies  # noqa: E402
 
 if TYPE_CHECKING:
@@ -71,14 +72,8 @@ def effort_cases(runs: list[Run]) -> dict[tuple[bool, bool], Run]:
 
 
 def muscle_names(count: int) -> list[str]:
-    """Names of the human model's muscle elements (its tendons, in the FMU's order)."""
-    import mujoco
-
-    try:
-        model = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
-        names = [model.tendon(i).name for i in range(model.ntendon)]
-    except ValueError:
-        names = []
+    """Names of the human FMU's muscles, in its order (declared in its model.yaml)."""
+    names = declaration.load(build.SOURCES / "human" / "model.yaml").names("muscle")
     return names if len(names) == count else [f"muscle {i + 1}" for i in range(count)]
 
 
