@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "linear.h"
 #include "mujoco_model.h"
 
 #define STATE_SIGNATURE mjSTATE_INTEGRATION
@@ -11,7 +12,8 @@ bool mujoco_load(const Instance *inst, const char *file, MujocoModel *mj) {
     char path[4096], error[1000] = "";
     mj->m = NULL;
     mj->d = NULL;
-    mj->bad_state_warnings = 0;
+    memset(mj->bad_states, 0, sizeof mj->bad_states);
+    mj->max_speed = 0;
     if (!resource_path(inst, file, path, sizeof path)) {
         log_error(inst, "the resource path of %s is too long", file);
         return false;
@@ -77,6 +79,8 @@ void mujoco_port_begin(const MujocoModel *mj, MujocoPort *port) {
     memcpy(port->pos0, mj->d->site_xpos + 3 * port->site, sizeof port->pos0);
     memcpy(port->mat0, mj->d->site_xmat + 9 * port->site, sizeof port->mat0);
     mujoco_site_twist(mj, port->site, port->twist0);
+    memset(port->applied, 0, sizeof port->applied);
+    port->applied_time = 0;
 }
 
 /* Displacement of the site since the port began: translation and rotation vector (world). */
@@ -89,15 +93,43 @@ static void port_displacement(const MujocoModel *mj, const MujocoPort *port, dou
     mju_quat2Vel(dx + 3, quat, 1.0);
 }
 
-void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const double F_in[6],
+void mujoco_port_wrench(const MujocoModel *mj, MujocoPort *port, const double F_in[6],
                         const double K[6], const double D[6], const double partner_twist[6],
                         double h, double F[6]) {
-    double dx[6], twist[6], ahead = mj->d->time + h - port->t0;
+    double dx[6], ahead = mj->d->time + h - port->t0;
     port_displacement(mj, port, dx);
     if (partner_twist)
         for (int i = 0; i < 6; i++) dx[i] -= partner_twist[i] * ahead;
-    mujoco_site_twist(mj, port->site, twist);
-    for (int i = 0; i < 6; i++) F[i] = F_in[i] - K[i] * dx[i] - D[i] * (twist[i] - port->twist0[i]);
+    mujoco_site_twist(mj, port->site, port->step_twist);
+    for (int i = 0; i < 6; i++)
+        F[i] = F_in[i] - K[i] * dx[i] - D[i] * (port->step_twist[i] - port->twist0[i]);
+    memcpy(port->step_wrench, F, sizeof port->step_wrench);
+}
+
+void mujoco_port_step_done(const MujocoModel *mj, MujocoPort *port, const double K[6],
+                           const double D[6], const double dF[6], double h) {
+    double v[6];
+    mujoco_site_twist(mj, port->site, v);
+    for (int i = 0; i < 6; i++) {
+        double F = port->step_wrench[i] - K[i] * h * v[i] - D[i] * (v[i] - port->step_twist[i]);
+        port->applied[i] += h * (F + (dF ? dF[i] : 0));
+    }
+    port->applied_time += h;
+}
+
+void mujoco_port_applied(const MujocoPort *port, const double F_in[6], double F[6]) {
+    for (int i = 0; i < 6; i++)
+        F[i] = port->applied_time > 0 ? port->applied[i] / port->applied_time : F_in[i];
+}
+
+bool mujoco_port_joint_change(const MujocoModel *mj, const MujocoPort *port, const double *force,
+                              double dF[6]) {
+    const int nv = mj->m->nv;
+    double J[6 * nv], JJt[36];
+    mj_jacSite(mj->m, mj->d, J, J + 3 * nv, port->site);
+    mju_mulMatMatT(JJt, J, J, 6, nv, 6);
+    mju_mulMatVec(dF, J, force, 6, nv);
+    return solve_linear(6, JJt, dF);
 }
 
 const double MUJOCO_NO_PORT_LAW[6] = {0};
@@ -143,7 +175,7 @@ bool mujoco_implicit_finish(const Instance *inst, MujocoModel *mj, const double 
     mju_copy(mj->d->qacc, qacc, mj->m->nv);
     mj_Euler(mj->m, mj->d);
     mj_step1(mj->m, mj->d);
-    return mujoco_finite(inst, mj);
+    return mujoco_stable(inst, mj);
 }
 
 bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *ports,
@@ -169,30 +201,39 @@ int mujoco_id(const Instance *inst, const MujocoModel *mj, mjtObj type, const ch
     return id;
 }
 
-static int bad_state_warnings(const mjData *d) {
-    return d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number +
-           d->warning[mjWARN_BADQACC].number;
-}
-
-bool mujoco_finite(const Instance *inst, MujocoModel *mj) {
-    int warnings = bad_state_warnings(mj->d);
-    if (warnings != mj->bad_state_warnings) {
-        mj->bad_state_warnings = warnings;
-        log_error(inst, "the simulation diverged at t = %g s (MuJoCo found a non-finite or huge "
-                  "state and reset it; check the parameters and the input wrenches)", inst->time);
-        return false;
+bool mujoco_stable(const Instance *inst, MujocoModel *mj) {
+    static const char *const what[3] = {"positions", "velocities", "accelerations"};
+    const mjModel *m = mj->m;
+    const mjData *d = mj->d;
+    for (int w = 0; w < 3; w++) {
+        int count = d->warning[mjWARN_BADQPOS + w].number, seen = mj->bad_states[w];
+        mj->bad_states[w] = count; /* (a reset of the data clears the counts) */
+        if (count > seen) {
+            log_error(inst, "the simulation diverged at t = %g s: MuJoCo reports bad %s (reduce "
+                      "the communication step or internal_step; check the parameters, gains and "
+                      "input wrenches)", d->time, what[w]);
+            return false;
+        }
     }
-    for (int i = 0; i < mj->m->nq; i++)
-        if (!isfinite(mj->d->qpos[i])) {
-            log_error(inst, "the simulation diverged at t = %g s: qpos[%d] = %g", mj->d->time, i,
-                      mj->d->qpos[i]);
+    for (int i = 0; i < m->nq; i++)
+        if (!isfinite(d->qpos[i])) {
+            log_error(inst, "the simulation diverged at t = %g s: qpos[%d] = %g", d->time, i,
+                      d->qpos[i]);
             return false;
         }
-    for (int i = 0; i < mj->m->nv; i++)
-        if (!isfinite(mj->d->qvel[i])) {
-            log_error(inst, "the simulation diverged at t = %g s: qvel[%d] = %g", mj->d->time, i,
-                      mj->d->qvel[i]);
+    for (int i = 0; i < m->nv; i++) {
+        if (!isfinite(d->qvel[i])) {
+            log_error(inst, "the simulation diverged at t = %g s: qvel[%d] = %g", d->time, i,
+                      d->qvel[i]);
             return false;
         }
+        if (mj->max_speed > 0 && fabs(d->qvel[i]) > mj->max_speed) {
+            log_error(inst, "the simulation became unstable at t = %g s: joint %s moves at %g, "
+                      "faster than %g (reduce the communication step, internal_step or the "
+                      "controller gains)", d->time, mj_id2name(m, mjOBJ_JOINT, m->dof_jntid[i]),
+                      fabs(d->qvel[i]), mj->max_speed);
+            return false;
+        }
+    }
     return true;
 }

@@ -72,6 +72,7 @@ class Bond:
 
     force: Wire             # coupling output -> receiving side's input
     velocity: Wire          # receiving side's output -> coupling input
+    applied: Port | None = None  # the side's output of the wrench it applied (None: the input)
 
     @property
     def label(self) -> str:
@@ -465,12 +466,12 @@ class _Binder:
         default = given is None
         if default:
             given = self.template.bonds_among(set(self.interfaces))
-        specs = [(b.force, b.velocity) for b in given]
+        specs = [(b.force, b.velocity, b.applied) for b in given]
         by_source = {}
         for w in wires:
             by_source.setdefault(str(w.source), []).append(w)
         bonds = []
-        for i, (force, velocity) in enumerate(specs):
+        for i, (force, velocity, applied) in enumerate(specs):
             place = f"power_bonds[{i}]"
             f_port = self.port(force, place, ("output",), "a power bond's force is an output")
             v_port = self.port(velocity, place, ("output",), "a power bond's velocity is an output")
@@ -484,8 +485,20 @@ class _Binder:
             if f_port.variable.size != v_port.variable.size:
                 self.fail(place, f"{force} has {f_port.variable.size} elements, {velocity} "
                                  f"{v_port.variable.size}: force and velocity must pair up")
-            bonds.append(Bond(f_wire, v_wire))
+            bonds.append(Bond(f_wire, v_wire, self.applied_port(applied, place, f_port, v_port)))
         return bonds
+
+    def applied_port(self, applied: str | None, place: str, force: Port, velocity: Port
+                     ) -> Port | None:
+        """The side's output of the wrench it applied, checked: of the velocity's FMU, as wide as
+        the force."""
+        if applied is None:
+            return None
+        port = self.port(applied, place, ("output",), "a power bond's applied force is an output")
+        if port.fmu != velocity.fmu or port.variable.size != force.variable.size:
+            self.fail(place, f"{applied} must be an output of {velocity.fmu} with "
+                             f"{force.variable.size} elements, the force it applied")
+        return port
 
     def copies(self) -> list[Copy]:
         given = self.scenario.initialization

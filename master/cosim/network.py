@@ -59,7 +59,8 @@ class ValuePort:
 
 
 class BondMeter:
-    """Reads the two sides of one power bond: P_coupling = F_out · v_held, P_side = F_held · v_out."""
+    """Reads the two sides of one power bond: P_coupling = F_out · v_held, P_side = F_side · v_out,
+    F_side the wrench the side applied (its ``applied`` output) or else the one it was given."""
 
     def __init__(self, bond: Bond, network: "Network"):
         self.bond = bond
@@ -69,13 +70,23 @@ class BondMeter:
             bond.force.source.variable.vrs, self.force_out)
         self.velocity_port = network.instances[bond.velocity.source.fmu].real_port(
             bond.velocity.source.variable.vrs, self.velocity_out)
-        self.force_held = network.inputs[network.slice_of(bond.force)]
         self.velocity_held = network.inputs[network.slice_of(bond.velocity)]
+        self.applied_port = None
+        if bond.applied is None:
+            self.force_held = network.inputs[network.slice_of(bond.force)]
+        else:
+            self.force_held = np.zeros(bond.applied.variable.size)
+            self.applied_port = network.instances[bond.applied.fmu].real_port(
+                bond.applied.variable.vrs, self.force_held)
+
+    def ports(self) -> list:
+        """The outputs a measurement reads."""
+        return [self.force_port, self.velocity_port] + ([self.applied_port] if self.applied_port else [])
 
     def measure(self) -> tuple[float, float]:
         """(power the coupling computed, its difference from the power the side took in) [W]."""
-        self.force_port.get()
-        self.velocity_port.get()
+        for port in self.ports():
+            port.get()
         coupling = float(self.force_out @ self.velocity_held)
         side = float(self.force_held @ self.velocity_out)
         return coupling, coupling - side

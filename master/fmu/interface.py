@@ -8,6 +8,7 @@ modelDescription.xml with FMPy and groups its scalars accordingly.
 from __future__ import annotations
 
 import hashlib
+import os
 import zipfile
 from xml.etree import ElementTree
 from dataclasses import dataclass, field
@@ -41,6 +42,8 @@ class Variable:
     # An output's inputs it depends on directly (base names); None where the FMU declares none,
     # which FMI 2.0 reads as "depends on every input".
     dependencies: list[str] | None = None
+    # which joint, muscle, ... each element is, where model.yaml names them (else empty)
+    element_descriptions: list[str] = field(default_factory=list)
 
     @property
     def feedthrough(self) -> bool:
@@ -127,7 +130,8 @@ def _dependencies(md: ModelDescription, names: list[str]) -> list[str] | None:
         depends = declared.get(name)
         if depends is None:
             return None
-        found.update((structured_names.split(v.name)[0], None) for v in depends if v.causality == "input")
+        found.update((structured_names.split(v.name)[0], None) for v in depends
+                     if v.causality == "input")
     return list(found)
 
 
@@ -153,12 +157,26 @@ def _group(md: ModelDescription, path: Path) -> dict[str, Variable]:
             else []
         starts = [_start(sv) for sv in svs]
         depends = _dependencies(md, [sv.name for sv in svs]) if first.causality == "output" else []
+        description, element_descriptions = _descriptions([sv.description or "" for sv in svs])
         variables[base] = Variable(
             name=base, type=first.type, causality=first.causality, variability=first.variability,
             shape=shape, vrs=[sv.valueReference for sv in svs],
             start=None if any(s is None for s in starts) else starts, unit=unit,
-            description=first.description or "", items=items, dependencies=depends)
+            description=description, items=items, dependencies=depends,
+            element_descriptions=element_descriptions)
     return variables
+
+
+def _descriptions(texts: list[str]) -> tuple[str, list[str]]:
+    """The variable's description and its elements' own parts, from the elements' descriptions:
+    "joint angles: SC_y (...)", "joint angles: SC_z (...)" give "joint angles" and "SC_y (...)", ...
+    (the convention of master.fmu.declaration)."""
+    if len(set(texts)) <= 1:
+        return (texts[0] if texts else ""), []
+    cut = os.path.commonprefix(texts).rfind(": ")
+    if cut < 0:
+        return texts[0], []
+    return texts[0][:cut], [text[cut + 2:] for text in texts]
 
 
 def _start(sv) -> object:
