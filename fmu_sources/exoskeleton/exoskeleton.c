@@ -229,8 +229,8 @@ fmi2Status model_step(Instance *inst, double h) {
     Exoskeleton *x = exo(inst);
     if (inst->step_begins) mujoco_port_begin(&x->mj, &x->handle);
     applied_forces(inst, x, h, inst->v.K_Ec, inst->v.D_Ec, inst->v.v_Hc);
-    const double *K[] = {inst->v.K_Ec}, *D[] = {inst->v.D_Ec};
-    return mujoco_step_implicit(inst, &x->mj, h, &x->handle, K, D, 1) ? fmi2OK : fmi2Error;
+    return mujoco_step_implicit(inst, &x->mj, h, &x->handle, inst->v.K_Ec, inst->v.D_Ec) ? fmi2OK
+                                                                                       : fmi2Error;
 }
 
 /* ---- joint steps (fmu.h): the coupling port at E_c is the caller's ----------------------------- */
@@ -242,7 +242,8 @@ fmi2Status model_joint_system(Instance *inst, double h, double *A, double *b, do
     Exoskeleton *x = exo(inst);
     if (inst->step_begins) mujoco_port_begin(&x->mj, &x->handle);
     applied_forces(inst, x, h, MUJOCO_NO_PORT_LAW, MUJOCO_NO_PORT_LAW, NULL);
-    mujoco_implicit_system(&x->mj, h, NULL, NULL, NULL, 0, A, b);
+    double B[EXO_DOF * EXO_DOF] = {0}, Kv[EXO_DOF] = {0}; /* no forces of its own in B */
+    mujoco_implicit_system(&x->mj, h, B, Kv, A, b);
     mujoco_port_motion(&x->mj, x->handle_site, J, twist);
     return fmi2OK;
 }

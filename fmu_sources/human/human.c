@@ -488,34 +488,15 @@ static void implicit_terms(const Instance *inst, const Human *h, double dt, Port
             relative[i][j] = h->site_jac[SITE_CONOID_SCAPULA][i][j] -
                              h->site_jac[SITE_CONOID_CLAVICLE][i][j];
     add_point_terms(t, relative, h->ligament.stiffness, NULL, dt, qvel);
-    /* The coupling port: F = F_Hc - K dx - D dv at H_c, translation and rotation. */
-    double jac[2][3][NQ];
-    mj_jacSite(h->mj.m, h->mj.d, &jac[0][0][0], &jac[1][0][0], h->hand_site);
-    for (int part = 0; part < 2; part++) {
-        double stiffness[9] = {0}, damping[9] = {0};
-        for (int a = 0; a < 3; a++) {
-            stiffness[4 * a] = -port.K[3 * part + a];
-            damping[4 * a] = -port.D[3 * part + a];
-        }
-        add_point_terms(t, jac[part], stiffness, damping, dt, qvel);
-    }
+    /* The coupling port: F = F_Hc - K dx - D dv at H_c. */
+    mujoco_port_terms(&h->mj, &h->hand, port.K, port.D, dt, &t->B[0][0], t->Kv);
 }
 
-/* The step's linear system A y = b (row-major), y = Δq̇ / h:
- * A = M + h D_joint - h B, b = f_n + h K q̇_n (h K q̇_n also goes into qfrc_applied). */
+/* The step's linear system A y = b (row-major), y = Δq̇ / h (mujoco_model.h). */
 static void implicit_system(const Instance *inst, Human *h, double dt, PortLaw port, double *A,
                             double *b) {
-    const mjModel *m = h->mj.m;
-    mjData *d = h->mj.d;
-    ImplicitTerms *t = &h->implicit;
-    implicit_terms(inst, h, dt, port, t);
-    mj_fullM(m, d, A);
-    for (int i = 0; i < NQ; i++) {
-        for (int j = 0; j < NQ; j++) A[i * NQ + j] -= dt * t->B[i][j];
-        A[i * NQ + i] += dt * m->dof_damping[i];
-        d->qfrc_applied[i] += dt * t->Kv[i];
-        b[i] = d->qfrc_passive[i] - d->qfrc_bias[i] + d->qfrc_applied[i];
-    }
+    implicit_terms(inst, h, dt, port, &h->implicit);
+    mujoco_implicit_system(&h->mj, dt, &h->implicit.B[0][0], h->implicit.Kv, A, b);
 }
 
 /* u at the end of the step from the change of F_Md the step produced. */

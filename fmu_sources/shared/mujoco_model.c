@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "linear.h"
 #include "mujoco_model.h"
 
 #define STATE_SIGNATURE mjSTATE_INTEGRATION
@@ -109,35 +110,44 @@ void mujoco_port_motion(const MujocoModel *mj, int site, double *J, double twist
     mju_mulMatVec(twist, J, mj->d->qvel, 6, nv);
 }
 
-/* Implicit Euler on the ports and joint damping: with a0 the explicit acceleration,
- *   (M + h B + sum J^T (h^2 K + h D) J) a = M a0 - h sum J^T K J v,
- * B the joint damping, J the 6 x nv site Jacobian (linear; angular) of each port. */
-void mujoco_implicit_system(MujocoModel *mj, double h, const MujocoPort *ports,
-                            const double *const K[], const double *const D[], int nports,
-                            double *A, double *rhs) {
+/* Translation, then rotation: each a block of three rows of J, summed in that order. */
+void mujoco_port_terms(const MujocoModel *mj, const MujocoPort *port, const double K[6],
+                       const double D[6], double h, double *B, double *Kv) {
+    const int n = mj->m->nv;
+    const double *v = mj->d->qvel;
+    double J[6 * n], weight[6], force[6];
+    mj_jacSite(mj->m, mj->d, J, J + 3 * n, port->site);
+    for (int i = 0; i < 6; i++) {
+        const double *row = J + i * n;
+        double Jv = 0;
+        for (int b = 0; b < n; b++) Jv += row[b] * v[b];
+        weight[i] = -(h * K[i] + D[i]); /* dF/dv + h dF/dx */
+        force[i] = -K[i] * Jv;          /* dF/dx J v */
+    }
+    for (int p = 0; p < 6; p += 3) {
+        const double *J0 = J + p * n, *J1 = J0 + n, *J2 = J1 + n;
+        for (int a = 0; a < n; a++) {
+            for (int b = 0; b < n; b++)
+                B[a * n + b] += J0[a] * (weight[p] * J0[b]) + J1[a] * (weight[p + 1] * J1[b]) +
+                                J2[a] * (weight[p + 2] * J2[b]);
+            Kv[a] += J0[a] * force[p] + J1[a] * force[p + 1] + J2[a] * force[p + 2];
+        }
+    }
+}
+
+void mujoco_implicit_system(MujocoModel *mj, double h, const double *B, const double *Kv, double *A,
+                            double *b) {
     const mjModel *m = mj->m;
     mjData *d = mj->d;
-    const int nv = m->nv;
-    mj->m->opt.timestep = h;
-    mj_forwardSkip(m, d, mjSTAGE_VEL, 0);
-    mj_markStack(d);
-    mjtNum *J = mj_stackAllocNum(d, 6 * nv), *weight = mj_stackAllocNum(d, 6);
-    mjtNum *JtWJ = mj_stackAllocNum(d, nv * nv), *Jv = mj_stackAllocNum(d, 6);
-    mjtNum *force = mj_stackAllocNum(d, nv);
+    const int n = m->nv;
+    mj->m->opt.timestep = h; /* the step mj_step2 or mujoco_implicit_finish takes */
     mj_fullM(m, d, A);
-    mj_mulM(m, d, rhs, d->qacc);
-    for (int i = 0; i < nv; i++) A[i * (nv + 1)] += h * m->dof_damping[i];
-    for (int k = 0; k < nports; k++) {
-        mj_jacSite(m, d, J, J + 3 * nv, ports[k].site);
-        for (int i = 0; i < 6; i++) weight[i] = h * h * K[k][i] + h * D[k][i];
-        mju_sqrMatTD(JtWJ, J, weight, 6, nv);
-        mju_addTo(A, JtWJ, nv * nv);
-        mju_mulMatVec(Jv, J, d->qvel, 6, nv);
-        for (int i = 0; i < 6; i++) Jv[i] *= h * K[k][i];
-        mju_mulMatTVec(force, J, Jv, 6, nv);
-        mju_subFrom(rhs, force, nv);
+    for (int i = 0; i < n; i++) {
+        for (int j = 0; j < n; j++) A[i * n + j] -= h * B[i * n + j];
+        A[i * n + i] += h * m->dof_damping[i];
+        d->qfrc_applied[i] += h * Kv[i];
+        b[i] = d->qfrc_passive[i] - d->qfrc_bias[i] + d->qfrc_applied[i];
     }
-    mj_freeStack(d);
 }
 
 bool mujoco_implicit_finish(const Instance *inst, MujocoModel *mj, const double *qacc) {
@@ -147,21 +157,20 @@ bool mujoco_implicit_finish(const Instance *inst, MujocoModel *mj, const double 
     return mujoco_stable(inst, mj);
 }
 
-bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *ports,
-                          const double *const K[], const double *const D[], int nports) {
-    mjData *d = mj->d;
-    const int nv = mj->m->nv;
-    mj_markStack(d);
-    mjtNum *A = mj_stackAllocNum(d, nv * nv), *a = mj_stackAllocNum(d, nv);
-    mujoco_implicit_system(mj, h, ports, K, D, nports, A, a);
-    int rank = mju_cholFactor(A, nv, 0);
-    if (rank == nv) mju_cholSolve(a, A, a, nv);
-    bool ok = rank == nv && mujoco_implicit_finish(inst, mj, a);
-    mj_freeStack(d);
-    if (rank != nv)
-        log_error(inst, "t = %g s: the mass matrix with the coupling terms is not positive "
-                  "definite (a negative stiffness or damping at a port?)", inst->time);
-    return ok;
+bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *port,
+                          const double K[6], const double D[6]) {
+    const int n = mj->m->nv;
+    double B[n * n], Kv[n], A[n * n], y[n];
+    memset(B, 0, sizeof B);
+    memset(Kv, 0, sizeof Kv);
+    mujoco_port_terms(mj, port, K, D, h, B, Kv);
+    mujoco_implicit_system(mj, h, B, Kv, A, y);
+    if (!solve_linear(n, A, y)) {
+        log_error(inst, "t = %g s: the implicit step is singular (a negative stiffness or damping "
+                  "at a port?)", inst->time);
+        return false;
+    }
+    return mujoco_implicit_finish(inst, mj, y);
 }
 
 int mujoco_id(const Instance *inst, const MujocoModel *mj, mjtObj type, const char *name) {

@@ -69,31 +69,48 @@ void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const dou
                         const double K[6], const double D[6], const double partner_twist[6],
                         double h, double F[6]);
 
-/* One semi-implicit Euler step of length h in which joint damping and the ports' K and D act
- * implicitly. Before: positions and velocities computed for the current state (mj_step1) and
- * qfrc_applied set, ports' wrenches included. After: the new state, with mj_step1 done on it.
- * The model must integrate with mujoco_use_implicit_ports() set. Returns false (logged) if the
- * mass matrix with the port terms is not positive definite or the state diverged. */
-bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *ports,
-                          const double *const K[], const double *const D[], int nports);
-
-/* The law of a port in a joint step (joint_step.h), whose caller integrates the coupling itself: no K,
- * no D, so the port's wrench is its input. */
+/* The law of a port in a joint step (joint_step.h), whose caller integrates the coupling itself:
+ * no K, no D, so the port's wrench is its input. */
 extern const double MUJOCO_NO_PORT_LAW[6];
 
-/* A joint step's port (joint_step.h): the site's Jacobian J (6 x nv, linear rows then angular, world)
- * and its twist J qvel. Needs positions and velocities computed. */
+/* A joint step's port (joint_step.h): the site's Jacobian J (6 x nv, linear rows then angular,
+ * world) and its twist J qvel. Needs positions and velocities computed. */
 void mujoco_port_motion(const MujocoModel *mj, int site, double *J, double twist[6]);
 
-/* The two halves of mujoco_step_implicit(), for a caller that solves the step with others (a
- * joint step, joint_step.h): the step's linear system A a = rhs (nv x nv, row-major; a the accelerations),
- * and the step completed with the accelerations solved for. */
-void mujoco_implicit_system(MujocoModel *mj, double h, const MujocoPort *ports,
-                            const double *const K[], const double *const D[], int nports,
-                            double *A, double *rhs);
+/* ---- Linearly implicit Euler steps -------------------------------------------------------------
+ * Forces that change within a step faster than an explicit step follows (a stiff port, the human's
+ * muscles and controller) are taken at the end of the step, to first order:
+ *   tau(q_n+1, v_n+1) = tau_n + K h v_n+1 + C (v_n+1 - v_n),   K = d tau/dq, C = d tau/dv.
+ * A model collects them as B = C + h K (nv x nv, row-major) and Kv = K v_n; the step then solves
+ *   (M + h D_joint - h B) y = f_n + h Kv,   y = (v_n+1 - v_n) / h,
+ * with D_joint MuJoCo's joint damping (integrated implicitly, as MuJoCo's implicitfast step does)
+ * and f_n = qfrc_passive - qfrc_bias + qfrc_applied the generalized forces at the start. */
+
+/* Add a port's law F = F_in - K dx - D dv at its site (per world axis) to B and Kv:
+ * B += -J^T (D + h K) J, Kv += -J^T K J v, J the site's 6 x nv Jacobian. Needs positions and
+ * velocities computed. */
+void mujoco_port_terms(const MujocoModel *mj, const MujocoPort *port, const double K[6],
+                       const double D[6], double h, double *B, double *Kv);
+
+/* The step's linear system A y = b from B and Kv (above); h Kv is also added to qfrc_applied, as
+ * MuJoCo's own step (mj_step2) must see it. Needs positions and velocities computed and
+ * qfrc_applied set. */
+void mujoco_implicit_system(MujocoModel *mj, double h, const double *B, const double *Kv, double *A,
+                            double *b);
+
+/* Complete the step with the accelerations qacc = y solved for (Euler, with
+ * mujoco_use_implicit_ports() set), then mj_step1 on the new state. False (logged) if the state
+ * diverged. */
 bool mujoco_implicit_finish(const Instance *inst, MujocoModel *mj, const double *qacc);
 
-/* Switch the model to the integrator mujoco_step_implicit() completes (Euler, its damping off). */
+/* One step of length h with a single port (K, D its law): mujoco_port_terms,
+ * mujoco_implicit_system, the solve (linear.h) and mujoco_implicit_finish. Before: positions and
+ * velocities computed (mj_step1) and qfrc_applied set, the port's wrench included. False (logged)
+ * if the system is singular or the state diverged. */
+bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *port,
+                          const double K[6], const double D[6]);
+
+/* Switch the model to the integrator mujoco_implicit_finish() completes (Euler, its damping off). */
 void mujoco_use_implicit_ports(MujocoModel *mj);
 
 /* Id of a named object, logging an error that names it when it is missing (returns -1). */
