@@ -37,6 +37,8 @@ def main(argv: list[str] | None = None) -> int:
                                  "(default: results/SCENARIO_NAME/)")
     run_parser.add_argument("--no-figures", action="store_true",
                             help="write the results only, no figures and summary")
+    run_parser.add_argument("--video", action="store_true",
+                            help="also write the run's replay video beside its results (SCENARIO.mp4)")
     _add_set(run_parser)
     run_parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -65,6 +67,41 @@ def main(argv: list[str] | None = None) -> int:
     report_parser.add_argument("--out", type=Path, default=None,
                                help="folder of the figures and summary (default: the first result's)")
 
+    replay_parser = commands.add_parser("replay", help="an MP4 video (or still images) of a run in 3D")
+    replay_parser.add_argument("results", type=Path, help="a result file (.csv or .parquet)")
+    replay_parser.add_argument("--out", type=Path, default=None,
+                               help="the .mp4 to write (default: beside the results); with --frames "
+                                    "the folder of the images")
+    replay_parser.add_argument("--fps", type=float, default=30.0, help="frames per second (30)")
+    replay_parser.add_argument("--speed", type=float, default=1.0,
+                               help="simulated seconds per second of video (1)")
+    replay_parser.add_argument("--size", default="1280x720", help="WIDTHxHEIGHT in pixels")
+    replay_parser.add_argument("--camera", default="paper", help="paper, front, side or top")
+    replay_parser.add_argument("--frames", default=None, metavar="T1,T2,...",
+                               help="write still PNG images at these simulated times [s] instead")
+    replay_parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    view_parser = commands.add_parser(
+        "view", help="one self-contained HTML page of a run: 3D scene, time slider, plots")
+    view_parser.add_argument("results", type=Path, help="a result file (.csv or .parquet)")
+    view_parser.add_argument("--out", type=Path, default=None,
+                             help="the .html to write (default: beside the results)")
+    view_parser.add_argument("--fps", type=float, default=30.0, help="animation frames per second")
+    view_parser.add_argument("--plot", dest="variables", action="append", default=None,
+                             metavar="VAR", help="a variable to plot under the scene (as `plot` "
+                             "takes them); repeatable (default: joint angles, activations, "
+                             "coupling force)")
+
+    plot_parser = commands.add_parser("plot", help="plot recorded variables of a run")
+    plot_parser.add_argument("results", type=Path, help="a result file (.csv or .parquet)")
+    plot_parser.add_argument("variables", nargs="+", metavar="VAR",
+                             help="human.q_H (a vector), human.q_H[8] (an element), "
+                                  "'coupling.F_*' (a wildcard)")
+    plot_parser.add_argument("--out", type=Path, default=None,
+                             help="the .png/.pdf/.svg to write (default: RESULTS_plot.png)")
+    plot_parser.add_argument("--t0", type=float, default=None, help="from this time [s]")
+    plot_parser.add_argument("--t1", type=float, default=None, help="to this time [s]")
+
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
                         format="%(name)s: %(message)s")
@@ -77,6 +114,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "report":
         from master.paper import report  # matplotlib and MuJoCo: only when the command runs
         return report.report_command(args)
+    if args.command in ("replay", "view", "plot"):
+        return _view(args)
     command = {"run": _run, "variables": _variables, "validate": _validate,
                "export-ssp": _export_ssp}[args.command]
     from master.fmu.instance import FmuError
@@ -96,6 +135,24 @@ def main(argv: list[str] | None = None) -> int:
         # The reader (e.g. `| head`) stopped reading: not an error of ours.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_OK
+
+
+def _view(args: argparse.Namespace) -> int:
+    """The commands of master/view: replay, view, plot."""
+    from master.errors import ExocosimError
+
+    try:
+        if args.command == "replay":
+            from master.view import replay
+            return replay.replay_command(args)
+        if args.command == "view":
+            from master.view import web
+            return web.view_command(args)
+        from master.view import plot
+        return plot.plot_command(args)
+    except ExocosimError as error:
+        print(f"exocosim {args.command}: {error}", file=sys.stderr)
+        return error.exit_code
 
 
 def _add_set(parser: argparse.ArgumentParser) -> None:
@@ -131,6 +188,8 @@ def _run(args: argparse.Namespace) -> int:
         print(f"{summary}; results: {path}")
         if not args.no_figures and "human" in system.interfaces:
             _figures(path)
+        if args.video:
+            _video(path)
         return EXIT_OK
     print(f"exocosim run: {result.message}", file=sys.stderr)
     print(f"{result.status}: {summary}; partial results: {path}")
@@ -148,6 +207,22 @@ def _figures(result_file: Path) -> None:
         print(f"exocosim run: no figures: {error}", file=sys.stderr)
         return
     print(f"figures and summary: {', '.join(p.name for p in written)} in {result_file.parent}")
+
+
+def _video(result_file: Path) -> None:
+    """The replay video of one run, beside its results (a by-product, as the figures)."""
+    from master.cosim import results
+    from master.errors import ExocosimError
+    from master.view import replay
+
+    out = result_file.with_suffix(".mp4")
+    try:
+        replay.video(results.load(result_file), out, progress=replay.ProgressBar()
+                     if sys.stderr.isatty() else None)
+    except ExocosimError as error:
+        print(f"exocosim run: no video: {error}", file=sys.stderr)
+        return
+    print(f"video: {out}")
 
 
 def _variables(args: argparse.Namespace) -> int:

@@ -29,6 +29,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -37,8 +38,10 @@ import yaml
 
 from master.fmu import declaration
 from master.paper.drilling_path import DrillingPath
-from master.paper.inverse_kinematics import HandIk, HandleIk, joint_rates
 from master.paper.synergies import Synergies, identify as identify_synergies, plain_floats
+
+if TYPE_CHECKING:
+    from master.paper.inverse_kinematics import HandIk, HandleIk
 
 REPO = Path(__file__).resolve().parents[2]
 DEFAULT_MODEL = REPO / "fmu_sources" / "human" / "resources" / "human.xml"
@@ -71,6 +74,8 @@ class Demonstration:
 def exoskeleton_ik() -> HandleIk:
     """The exoskeleton's IK, with the FMU's default base pose and nominal posture q_E0
     (fmu_sources/exoskeleton/model.yaml), so it places the exoskeleton where the FMU does."""
+    from master.paper.inverse_kinematics import HandleIk   # scipy: only when solving
+
     parameters = declaration.load(EXOSKELETON / "model.yaml")
     return HandleIk(EXOSKELETON_MODEL, parameters.variable("base_pose").start,
                     parameters.variable("q_E0").start)
@@ -82,6 +87,8 @@ def demonstrate(ik: HandIk, path: DrillingPath, dt: float, exoskeleton: HandleIk
 
     The handle turns by R_E(t) R_E(0)^T from the start, R_E its orientation in the exoskeleton's
     posture along the path; the hand, which grips it, is asked for R_E(t) R_E(0)^T R_rest."""
+    from master.paper.inverse_kinematics import joint_rates
+
     times = path.times(dt)
     hand_path, _, _ = path.sample(times)
     handle = exoskeleton.track(hand_path)
@@ -148,6 +155,8 @@ def latent_trajectory(synergies: Synergies, demo: Demonstration) -> tuple[np.nda
 def identify(model: Path, output: Path, threshold: float, dt: float,
              **path_parameters) -> tuple[Demonstration, Synergies]:
     """Make the demonstration and its synergies and write the four files into ``output``."""
+    from master.paper.inverse_kinematics import HandIk
+
     ik = HandIk(model)
     path = rest_path(ik, **path_parameters)
     demo = demonstrate(ik, path, dt, exoskeleton_ik())

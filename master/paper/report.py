@@ -21,10 +21,14 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")  # files only, no display
+# Titles at a fixed height: placing them automatically measures every tick label of every panel.
+matplotlib.rcParams["axes.titley"] = 1.0
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from master.paper import analysis  # noqa: E402
+from master.paper.anatomy import joint_label  # noqa: E402
 from master.paper.analysis import AnalysisError, Run  # noqa: E402
 from master.paper.demonstration import DEFAULT_MODEL, SYNERGY_FILE  # noqa: E402
 from master.paper.synergies import Synergies  # noqa: E402
@@ -32,6 +36,8 @@ from master.paper.synergies import Synergies  # noqa: E402
 PAPER_K_T = 5000.0                  # N/m, the paper's translational coupling stiffness (Fig. 6)
 PAPER_K_R = np.degrees(2860.0)      # N m/rad: 2.86 kN m/deg, its rotational stiffness
 DPI = 120
+FEW_TICKS = lambda: MaxNLocator(nbins=4)  # noqa: E731
+JOINT_SPAN = 5.0    # deg: the least y-range of a joint-angle panel, so that noise is not magnified
 SHADE = dict(color="0.85", zorder=0)   # drilling windows
 EXIT_OK, EXIT_USAGE = 0, 2
 
@@ -82,7 +88,9 @@ def _shade(ax, windows) -> None:
 
 
 def _save(fig, path: Path) -> Path:
-    fig.savefig(path, dpi=DPI, bbox_inches="tight")
+    # Each figure lays itself out with fixed margins: matplotlib's tight bounding box and
+    # tight_layout measure every text and were most of a run's figure time.
+    fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": 1})   # fast; files a third larger
     plt.close(fig)
     return path
 
@@ -94,7 +102,8 @@ def figure_stiffness(runs: list[Run], path: Path) -> Path:
     runs = sorted(runs, key=lambda r: analysis.stiffness(r)[0])
     k_t, k_r = np.array([analysis.stiffness(r) for r in runs]).T
     peaks = [analysis.coupling_peaks(r, analysis.motion_start(r)) for r in runs]
-    fig = plt.figure(figsize=(11, 7.5))
+    fig = plt.figure(figsize=(13, 7.5))
+    fig.subplots_adjust(left=0.07, right=0.7, top=0.94, bottom=0.08, hspace=0.35, wspace=0.3)
     top = fig.add_subplot(2, 1, 1)
     for run, kt, kr in zip(runs, k_t, k_r):
         offset = np.linalg.norm(run.vector("coupling.r"), axis=1)
@@ -113,14 +122,14 @@ def figure_stiffness(runs: list[Run], path: Path) -> Path:
         ax.axvline(paper, color="0.4", linestyle="--", label="the paper's")
         ax.legend(fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
     return _save(fig, path)
 
 
 def figure_pca(synergies: Synergies, path: Path) -> Path:
     """Fig. 8: variance share per direction, cumulative share and reconstruction error vs. s."""
     s_values = np.arange(1, synergies.explained.size + 1)
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig, ax = plt.subplots(figsize=(8, 5))
+    fig.subplots_adjust(left=0.09, right=0.89, top=0.92, bottom=0.24)
     ax.bar(s_values, 100 * synergies.explained, color="C0", alpha=0.6, label="variance of direction s")
     ax.plot(s_values, 100 * synergies.cumulative, "o-", color="C0", label="cumulative variance")
     ax.axhline(100 * synergies.threshold, color="C0", linestyle=":",
@@ -145,7 +154,9 @@ def figure_latent_tracking(run: Run, s: int, path: Path) -> Path:
     desired = analysis.table_at(run.table_file("human.q_Ld"), "q_L", run.time)[:, :s]
     actual = run.vector("human.q_L")[:, :s]
     windows = analysis.drilling_windows(run) if run.process else []
-    fig, axes = plt.subplots(s + 1, 1, figsize=(9, 2.2 * (s + 1)), sharex=True)
+    fig, axes = plt.subplots(s + 1, 1, figsize=(9, 2.2 * (s + 1) + 0.8), sharex=True)
+    fig.subplots_adjust(left=0.1, right=0.97, top=1 - 0.75 / (2.2 * (s + 1) + 0.8),
+                        bottom=0.45 / (2.2 * (s + 1) + 0.8), hspace=0.15)
     for i, ax in enumerate(axes[:s]):
         _shade(ax, windows)
         ax.plot(run.time, desired[:, i], "k--", label="desired q_L,d")
@@ -168,7 +179,6 @@ def figure_latent_tracking(run: Run, s: int, path: Path) -> Path:
     ax.set(xlabel="time [s]", ylabel="process wrench [N, N m]")
     ax.legend(fontsize=8, loc="lower right")
     ax.grid(True, alpha=0.3)
-    fig.tight_layout()
     return _save(fig, path)
 
 
@@ -179,7 +189,8 @@ def figure_effort(cases: dict[tuple[bool, bool], Run], path: Path) -> Path:
     names = muscle_names(efforts[keys[0]].size)
     width = 0.8 / len(keys)
     x = np.arange(len(names))
-    fig, ax = plt.subplots(figsize=(16, 5))
+    fig, ax = plt.subplots(figsize=(16, 6))
+    fig.subplots_adjust(left=0.05, right=0.99, top=0.82, bottom=0.25)
     for k, key in enumerate(keys):
         label, colour = EFFORT_CASES[key]
         ax.bar(x + (k - (len(keys) - 1) / 2) * width, efforts[key], width, color=colour,
@@ -195,29 +206,40 @@ def figure_effort(cases: dict[tuple[bool, bool], Run], path: Path) -> Path:
     return _save(fig, path)
 
 
-def figure_joints(controllers: dict[str, Run], joints: list[str], path: Path) -> Path:
-    """Fig. 11: the 12 joint angles, demonstrated and under each controller."""
+def figure_joints(controllers: dict[str, Run], joints: list[str], path: Path,
+                  span: float = JOINT_SPAN) -> Path:
+    """Fig. 11: the 12 joint angles, demonstrated and under each controller; each panel spans at
+    least ``span`` degrees (0: matplotlib's automatic range)."""
     reference = next(iter(controllers.values()))
     demo_time, demo = analysis.table(analysis.demonstration_file(reference), "q_demo")
     windows = analysis.drilling_windows(reference) if reference.process else []
-    fig, axes = plt.subplots(3, 4, figsize=(15, 8), sharex=True)
+    fig, axes = plt.subplots(3, 4, figsize=(15, 8.5), sharex=True)
+    fig.subplots_adjust(left=0.05, right=0.99, top=0.86, bottom=0.07, hspace=0.3, wspace=0.25)
     for j, ax in enumerate(axes.flat):
         _shade(ax, windows)
         ax.plot(demo_time, np.degrees(demo[:, j]), "k--", linewidth=1.2, label="q_H,demo")
         for (controller, run), colour in zip(controllers.items(), ("C0", "C1")):
             ax.plot(run.time, np.degrees(run.vector("human.q_H")[:, j]), color=colour,
                     linewidth=1, label=f"q_H,{controller[0].upper()} ({controller}-space control)")
-        ax.set_title(joints[j], fontsize=10)
+        ax.set_title(joint_label(joints[j]), fontsize=10)
+        ax.set_ylabel("angle [deg]", fontsize=8)
         ax.grid(True, alpha=0.3)
-    for ax in axes[:, 0]:
-        ax.set_ylabel("angle [deg]")
+        ax.yaxis.set_major_locator(FEW_TICKS())   # fewer ticks: most of the figure's time
+        _least_span(ax, span)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    fig.tight_layout(rect=(0, 0, 1, 0.91))   # room above for the title and the legend
     fig.suptitle(f"Joint angles ({reference.conditions}; grey: drilling)", y=0.99)
     handles, labels = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.955), ncol=3)
     return _save(fig, path)
+
+
+def _least_span(ax, span: float) -> None:
+    """Widen the y-range about its middle to at least ``span``."""
+    low, high = ax.get_ylim()
+    if high - low < span:
+        middle = 0.5 * (low + high)
+        ax.set_ylim(middle - 0.5 * span, middle + 0.5 * span)
 
 
 # ---- summary ----------------------------------------------------------------------------------------

@@ -1,0 +1,180 @@
+"""``exocosim plot``: any recorded variables of a run over time, labelled from the FMUs.
+
+A variable is named as the result's columns are: ``human.q_H[8]`` (one element), ``human.q_H`` (a
+whole vector), or a wildcard pattern (``coupling.F_*``, ``human.u[1?]``, ``*.energy``) matched
+against variables and columns. Names, units and descriptions come from the modelDescription of the
+FMUs the run used (their paths are in the result's sidecar); the human's joint and muscle elements
+are named after its model's joints (with their anatomical meaning) and muscles. One panel per unit,
+sharing the time axis.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import xml.etree.ElementTree as ElementTree
+from dataclasses import dataclass
+from pathlib import Path
+
+from master.cosim import results
+from master.errors import UsageError
+from master.paper.anatomy import JOINTS, joint_label
+
+ELEMENT = re.compile(r"^(?P<base>[^\[]+)\[(?P<index>[0-9,]+)\]$")
+MASTER_UNITS = {"master.step": "s", "master.iterations": "1", "master.energy_residual": "J"}
+
+
+class PlotError(UsageError):
+    """A variable that is not in the result, or an empty time range."""
+
+
+@dataclass
+class Curve:
+    """One recorded column with its label and unit."""
+
+    column: str
+    label: str
+    unit: str
+    description: str
+
+
+# ---- naming -----------------------------------------------------------------------------------------
+
+def base_name(column: str) -> str:
+    """``human.q_H[3]`` -> ``human.q_H``; a scalar's column is its own base."""
+    match = ELEMENT.match(column)
+    return match["base"] if match else column
+
+
+def select(columns: list[str], patterns: list[str]) -> list[str]:
+    """The columns the patterns name, in the result's order within each pattern, without repeats.
+
+    ==========  ===================================================================================
+    columns     the result's columns
+    patterns    ``fmu.var`` (scalar or whole vector), ``fmu.var[i]`` (an element), or wildcards
+                (``*`` any text, ``?`` one character) matched against columns and variables
+    ==========  ===================================================================================
+    """
+    data = [c for c in columns if c != "time"]
+    chosen: list[str] = []
+    for pattern in patterns:
+        hits = [c for c in data if c == pattern or base_name(c) == pattern]
+        if not hits and any(ch in pattern for ch in "*?"):
+            # Brackets are the columns' element indices, not character classes as in fnmatch.
+            wildcard = re.compile(re.escape(pattern).replace(r"\*", ".*").replace(r"\?", "."))
+            hits = [c for c in data if wildcard.fullmatch(c) or wildcard.fullmatch(base_name(c))]
+        if not hits:
+            raise PlotError(f"{pattern}: not recorded in this result (recorded: "
+                            f"{', '.join(sorted({base_name(c) for c in data}))})")
+        chosen += [c for c in hits if c not in chosen]
+    return chosen
+
+
+def curves(result: results.Result, columns: list[str]) -> list[Curve]:
+    """Labels and units of the columns, from the FMUs of the run."""
+    interfaces = _interfaces(result)
+    muscles = _muscle_names(result)
+    out = []
+    for column in columns:
+        base = base_name(column)
+        if base in MASTER_UNITS or column.startswith("master.power_residual."):
+            out.append(Curve(column, column, MASTER_UNITS.get(base, "W"), "the master's own"))
+            continue
+        fmu, _, name = base.partition(".")
+        variable = interfaces.get(fmu, {}).get(name)
+        unit = (variable.unit or "1") if variable is not None else "?"
+        description = variable.description if variable is not None else ""
+        out.append(Curve(column, _label(column, fmu, variable, muscles), unit, description))
+    return out
+
+
+def _label(column: str, fmu: str, variable, muscles: list[str]) -> str:
+    """The column's name, with the joint or muscle an element of the human's vectors stands for."""
+    match = ELEMENT.match(column)
+    if variable is None or match is None or fmu != "human" or len(variable.shape) != 1:
+        return column
+    i = int(match["index"]) - 1
+    if variable.size == len(muscles):
+        return f"{column} {muscles[i]}"
+    if "joint" in variable.description and variable.size == 12:
+        return f"{column} {joint_label(JOINTS[i])}"
+    return column
+
+
+def _interfaces(result: results.Result) -> dict[str, dict]:
+    """{fmu: {variable: Variable}} of the FMU files the run used (those that still exist)."""
+    from master.fmu import interface
+
+    found = {}
+    for fmu, entry in (result.fmus or {}).items():
+        path = Path(entry.get("path", ""))
+        if path.is_file():
+            found[fmu] = interface.read(path).variables
+    return found
+
+
+def _muscle_names(result: results.Result) -> list[str]:
+    """The human model's muscle elements (its tendons), in the FMU's order; [] without a human."""
+    from master.view.scene import model_xml
+
+    text = model_xml(result, "human")
+    if text is None:
+        return []
+    tendons = ElementTree.fromstring(text).find("tendon")
+    return [] if tendons is None else [t.get("name") for t in tendons.findall("spatial")]
+
+
+# ---- the figure -------------------------------------------------------------------------------------
+
+def figure(result: results.Result, patterns: list[str], out: Path,
+           t0: float | None = None, t1: float | None = None) -> Path:
+    """Plot the named variables over time, one panel per unit; returns the written file.
+
+    ========  ==========================================================================
+    result    a loaded result
+    patterns  variables as :func:`select` takes them
+    out       the image to write (.png, .pdf, .svg)
+    t0, t1    the time range [s] (default: the whole run)
+    ========  ==========================================================================
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    chosen = curves(result, select(list(result.frame.columns), patterns))
+    t = result.frame["time"].to_numpy()
+    keep = (t >= (t[0] if t0 is None else t0)) & (t <= (t[-1] if t1 is None else t1))
+    if not keep.any():
+        raise PlotError(f"no recorded rows between {t0} and {t1} s (the run spans "
+                        f"{t[0]:g} to {t[-1]:g} s)")
+    units = list(dict.fromkeys(c.unit for c in chosen))
+    fig, axes = plt.subplots(len(units), 1, figsize=(10, 2.0 + 2.4 * len(units)), sharex=True,
+                             squeeze=False)
+    for ax, unit in zip(axes[:, 0], units):
+        members = [c for c in chosen if c.unit == unit]
+        for curve in members:
+            ax.plot(t[keep], result.frame[curve.column].to_numpy()[keep], linewidth=1,
+                    label=curve.label)
+        descriptions = sorted({c.description for c in members if c.description})
+        ax.set_ylabel(f"[{unit}]")
+        ax.set_title("; ".join(descriptions)[:110], fontsize=9, loc="left")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                  ncol=1 + len(members) // 16)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.subplots_adjust(left=0.08, right=0.68, top=0.95, bottom=0.08, hspace=0.35)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def plot_command(args: argparse.Namespace) -> int:
+    """Run ``exocosim plot``; returns the exit code."""
+    result = results.load(args.results)
+    out = args.out or args.results.with_name(f"{args.results.stem}_plot.png")
+    path = figure(result, args.variables, out, args.t0, args.t1)
+    print(f"wrote {path}")
+    return 0
+
