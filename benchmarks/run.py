@@ -13,11 +13,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import resource
 import statistics
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +37,7 @@ SCENARIO = ROOT / "scenarios" / "drilling.yaml"
 ACCURACY_RECORD = "record.variables=[human.q_H, human.hand_pose]"
 TARGET_RTF, TARGET_OVERHEAD, TARGET_MASTER_SHARE = 20.0, 1.5, 0.25
 HAND_BOUND_MM, JOINT_BOUND_DEG = 1.0, 0.5
+TARGET_COMMAND_REST, TARGET_FIGURES = 1.5, 1.0   # s beyond the simulation; s of figures + summary
 
 
 # ---- one case, measured inside its own subprocess ---------------------------------------------
@@ -151,6 +154,49 @@ def accuracy(cases: dict[str, list[str]], finest: float) -> dict:
     return deviations
 
 
+# ---- the main job end to end: the command as a user types it --------------------------------------
+
+def _command(extra: list[str]) -> dict:
+    """Wall time of one ``exocosim run scenarios/drilling.yaml`` in a new Python process (its
+    start included), and the simulation's own wall time as the command reports it."""
+    with tempfile.TemporaryDirectory() as out:
+        began, cpu = time.perf_counter(), _children_cpu()
+        done = subprocess.run([sys.executable, "-m", "master.cli", "run", str(SCENARIO), "--out",
+                               out, "--quiet", *extra], capture_output=True, text=True, cwd=ROOT)
+        wall, cpu = time.perf_counter() - began, _children_cpu() - cpu
+    if done.returncode != 0:
+        return {"failed": (done.stderr.strip().splitlines() or ["no output"])[-1]}
+    return {"wall": wall, "cpu": cpu,
+            "sim": float(re.search(r"simulated in ([0-9.e+-]+) s", done.stdout)[1])}
+
+
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def end_to_end(runs: int) -> str:
+    """The command with and without its figures, taking turns; medians. The figures' and the
+    summary's cost is the difference of the two. The CPU time (user + system) of the command
+    tells what the wall time would be on an idle machine."""
+    samples: dict[str, list[dict]] = {"figures": [], "results only": []}
+    for _ in range(runs):
+        for label, extra in (("figures", []), ("results only", ["--no-figures"])):
+            sample = _command(extra)
+            if "failed" in sample:
+                return f"exocosim run {SCENARIO.name}: failed: {sample['failed']}"
+            samples[label].append(sample)
+    wall = {k: statistics.median(s["wall"] for s in v) for k, v in samples.items()}
+    cpu = {k: statistics.median(s["cpu"] for s in v) for k, v in samples.items()}
+    sim = statistics.median(s["sim"] for s in samples["figures"])
+    return (f"exocosim run {SCENARIO.name}, Python start included: {wall['figures']:.2f} s wall "
+            f"({cpu['figures']:.2f} s CPU), simulation {sim:.2f} s, the rest "
+            f"{wall['figures'] - sim:.2f} s (target <= {TARGET_COMMAND_REST:g} s); figures and "
+            f"summary {wall['figures'] - wall['results only']:.2f} s wall "
+            f"({cpu['figures'] - cpu['results only']:.2f} s CPU; target <= {TARGET_FIGURES:g} s); "
+            f"--no-figures {wall['results only']:.2f} s wall ({cpu['results only']:.2f} s CPU)")
+
+
 # ---- the table ---------------------------------------------------------------------------------
 
 def _row(label: str, m: dict, target: str = "") -> str:
@@ -170,12 +216,18 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=3, help="runs per case (median reported)")
     parser.add_argument("--quick", action="store_true", help="shorter runs, fewer sweep points")
+    parser.add_argument("--end-to-end", action="store_true",
+                        help="only the main job's command end to end")
     parser.add_argument("--case", help=argparse.SUPPRESS)  # one case, in a subprocess
     args = parser.parse_args(argv)
     if args.case:
         print(json.dumps(measure(json.loads(args.case))))
         return 0
     build.ensure_built(None)
+    if args.end_to_end:
+        print(fmus_alone.machine())
+        print(end_to_end(args.runs))
+        return 0
     base = scenario.load(SCENARIO)
     h, stop = base.step, (2.0 if args.quick else base.stop)
     print(fmus_alone.machine())
@@ -204,6 +256,7 @@ def main(argv: list[str] | None = None) -> int:
             if "failed" not in mono:
                 print(f", wall / monolithic wall = {m['wall'] / mono['wall']:.2f}", end="")
             print(f" (target <= {TARGET_OVERHEAD:g})")
+    print(end_to_end(args.runs))
 
     steps = [1e-3, 5e-4] if args.quick else [2e-3, 1e-3, 5e-4, 2.5e-4]
     finest = 1.25e-4 if args.quick else 6.25e-5

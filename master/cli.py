@@ -7,9 +7,11 @@ FMU failure (partial results are still written).
 from __future__ import annotations
 
 import argparse
+import importlib
 import logging
 import os
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -169,6 +171,10 @@ def _run(args: argparse.Namespace) -> int:
     output = out_dir / (loaded.output or f"{args.scenario.stem}.csv")
     results.check_writable(output)
     system = scenario.bind(loaded)
+    if not args.no_figures:
+        # The figures' modules load on the other core while the C loop simulates.
+        threading.Thread(target=importlib.import_module, args=("master.paper.report",),
+                         daemon=True).start()
     bar = None if args.quiet or not sys.stderr.isatty() else _ProgressBar(loaded.start, loaded.stop)
     result = simulation.run(system, bar)
     if bar:

@@ -16,6 +16,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 import zipfile
 from pathlib import Path
 
@@ -154,7 +155,11 @@ def ensure_built(names: list[str] | None = None, force: bool = False,
     for name in names:
         source = available[name]
         if force or is_stale(source, out_dir):
+            # Said on stderr, so that a first run's seconds of compiling are not silence.
+            print(f"building FMU {name} from {source} ...", end=" ", file=sys.stderr, flush=True)
+            began = time.perf_counter()
             build_fmu(source, out_dir)
+            print(f"{time.perf_counter() - began:.1f} s", file=sys.stderr, flush=True)
         built[name] = out_dir / f"{name}.fmu"
     return built
 

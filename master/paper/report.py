@@ -15,7 +15,9 @@ and ``summary.md`` with the numbers. Each figure is drawn from those of the give
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import traceback
 from pathlib import Path
 
 import matplotlib
@@ -88,11 +90,49 @@ def _shade(ax, windows) -> None:
 
 
 def _save(fig, path: Path) -> Path:
-    # Each figure lays itself out with fixed margins: matplotlib's tight bounding box and
-    # tight_layout measure every text and were most of a run's figure time.
-    fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": 1})   # fast; files a third larger
+    """Write a figure; where the system can fork, a child process draws and writes it (drawing is
+    most of a figure's time) while this one builds the next figure. :func:`_drawn` waits for them.
+
+    Each figure lays itself out with fixed margins: matplotlib's tight bounding box and
+    tight_layout measure every text and were most of a run's figure time."""
+    if not hasattr(os, "fork"):
+        _write(fig, path)
+    else:
+        pid = os.fork()
+        if pid == 0:
+            _write_and_exit(fig, path)
+        _drawing.append((pid, path))
     plt.close(fig)
     return path
+
+
+def _write(fig, path: Path) -> None:
+    fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": 1})   # fast; files a third larger
+
+
+def _write_and_exit(fig, path: Path) -> None:
+    """In the child: write the figure, say why not if it fails, and end the process."""
+    code = 0
+    try:
+        _write(fig, path)
+    except BaseException:  # noqa: BLE001 - the child reports and exits, whatever happened
+        traceback.print_exc()
+        code = 1
+    os._exit(code)
+
+
+_drawing: list[tuple[int, Path]] = []   # (child process, its figure) still drawing
+
+
+def _drawn() -> None:
+    """Wait for every figure being drawn; fail if one could not be."""
+    failed = []
+    while _drawing:
+        pid, path = _drawing.pop()
+        if os.waitpid(pid, 0)[1] != 0:
+            failed.append(path.name)
+    if failed:
+        raise RuntimeError(f"drawing {', '.join(failed)} failed (see the error above)")
 
 
 # ---- figures ----------------------------------------------------------------------------------------
@@ -367,6 +407,7 @@ def report(paths: list[Path], out_dir: Path) -> list[Path]:
         written.append(figure_joints(controllers, synergies.joints, out_dir / "fig11_joint_angles.png"))
     summary_path = out_dir / "summary.md"
     summary_path.write_text(summary(runs, failed, synergies))
+    _drawn()
     return written + [summary_path]
 
 

@@ -126,14 +126,13 @@ def _muscle_names(result: results.Result) -> list[str]:
 
 # ---- the figure -------------------------------------------------------------------------------------
 
-def figure(result: results.Result, patterns: list[str], out: Path,
-           t0: float | None = None, t1: float | None = None) -> Path:
-    """Plot the named variables over time, one panel per unit; returns the written file.
+def draw(result: results.Result, patterns: list[str], t0: float | None = None,
+         t1: float | None = None):
+    """The matplotlib figure of the named variables over time, one panel per unit.
 
     ========  ==========================================================================
     result    a loaded result
     patterns  variables as :func:`select` takes them
-    out       the image to write (.png, .pdf, .svg)
     t0, t1    the time range [s] (default: the whole run)
     ========  ==========================================================================
     """
@@ -151,6 +150,7 @@ def figure(result: results.Result, patterns: list[str], out: Path,
     units = list(dict.fromkeys(c.unit for c in chosen))
     fig, axes = plt.subplots(len(units), 1, figsize=(10, 2.0 + 2.4 * len(units)), sharex=True,
                              squeeze=False)
+    columns = 1
     for ax, unit in zip(axes[:, 0], units):
         members = [c for c in chosen if c.unit == unit]
         for curve in members:
@@ -160,10 +160,21 @@ def figure(result: results.Result, patterns: list[str], out: Path,
         ax.set_ylabel(f"[{unit}]")
         ax.set_title("; ".join(descriptions)[:110], fontsize=9, loc="left")
         ax.grid(True, alpha=0.3)
+        columns = max(columns, 1 + len(members) // 16)
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
                   ncol=1 + len(members) // 16)
     axes[-1, 0].set_xlabel("time [s]")
-    fig.subplots_adjust(left=0.08, right=0.68, top=0.95, bottom=0.08, hspace=0.35)
+    fig.subplots_adjust(left=0.08, right=0.68 if columns == 1 else 0.45, top=0.95, bottom=0.08,
+                        hspace=0.35)
+    return fig
+
+
+def figure(result: results.Result, patterns: list[str], out: Path,
+           t0: float | None = None, t1: float | None = None) -> Path:
+    """Write the figure of :func:`draw` to ``out`` (.png, .pdf, .svg); returns its path."""
+    import matplotlib.pyplot as plt
+
+    fig = draw(result, patterns, t0, t1)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
     plt.close(fig)

@@ -31,6 +31,17 @@ def test_builds_once_and_then_only_when_a_source_changes(sources):
     assert not build.is_stale(root / "process", out)
 
 
+def test_the_build_says_what_it_builds_and_is_silent_when_up_to_date(sources, capsys):
+    root, out = sources
+    build.ensure_built(root=root, out_dir=out)
+    said = capsys.readouterr()
+    assert said.out == ""
+    assert said.err.startswith(f"building FMU process from {root / 'process'} ... ")
+    assert said.err.endswith(" s\n") and said.err.count("\n") == 1
+    build.ensure_built(root=root, out_dir=out)
+    assert capsys.readouterr().err == ""
+
+
 def test_fmu_layout(sources):
     root, out = sources
     fmu = build.ensure_built(root=root, out_dir=out)["process"]

@@ -1,0 +1,31 @@
+"""Fixtures of the viewing tests: one short run of the paper's drilling scenario, written to disk."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+# Offscreen rendering: MuJoCo reads the backend when it is first imported.
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
+
+from master.cosim import results, scenario, simulation  # noqa: E402
+
+SCENARIO = Path(__file__).resolve().parents[3] / "scenarios" / "drilling.yaml"
+STOP = 2.3   # s: past the first wall contact at 2.0 s, so the process wrench acts
+
+
+@pytest.fixture(scope="session")
+def drilling_file(tmp_path_factory) -> Path:
+    """The result file of the drilling scenario's first 2.3 s (human, exoskeleton, process)."""
+    system = scenario.bind(scenario.load(SCENARIO, [f"stop={STOP}"]))
+    result = simulation.run(system)
+    assert result.completed, result.message
+    return results.write(result, tmp_path_factory.mktemp("drilling") / "drilling.csv")
+
+
+@pytest.fixture(scope="session")
+def drilling(drilling_file) -> results.Result:
+    return results.load(drilling_file)
