@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import traceback
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -29,11 +29,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
-from master.paper import analysis  # noqa: E402
+from master.errors import EXIT_OK  # noqa: E402
+from master.paper import analysis, topology  # noqa: E402
 from master.paper.anatomy import joint_label  # noqa: E402
 from master.paper.analysis import AnalysisError, Run  # noqa: E402
 from master.paper.demonstration import DEFAULT_MODEL, SYNERGY_FILE  # noqa: E402
 from master.paper.synergies import Synergies  # noqa: E402
+
+if TYPE_CHECKING:
+    from master.cosim.binding import System
 
 PAPER_K_T = 5000.0                  # N/m, the paper's translational coupling stiffness (Fig. 6)
 PAPER_K_R = np.degrees(2860.0)      # N m/rad: 2.86 kN m/deg, its rotational stiffness
@@ -41,7 +45,6 @@ DPI = 120
 FEW_TICKS = lambda: MaxNLocator(nbins=4)  # noqa: E731
 JOINT_SPAN = 5.0    # deg: the least y-range of a joint-angle panel, so that noise is not magnified
 SHADE = dict(color="0.85", zorder=0)   # drilling windows
-EXIT_OK, EXIT_USAGE = 0, 2
 
 # The four runs of Fig. 10, all under latent-space control: (exoskeleton, process wrench) -> label.
 EFFORT_CASES = {
@@ -381,8 +384,9 @@ def _coupling_section(runs: list[Run]) -> list[str]:
 
 # ---- the whole report -------------------------------------------------------------------------------
 
-def report(paths: list[Path], out_dir: Path) -> list[Path]:
-    """Write every figure the given results allow, and the summary, into ``out_dir``."""
+def report(paths: list[Path], out_dir: Path, joint_span: float = JOINT_SPAN) -> list[Path]:
+    """Write every figure the given results allow, and the summary, into ``out_dir``; the joint
+    angles' panels span at least ``joint_span`` degrees (0: matplotlib's automatic range)."""
     loaded = [analysis.load_run(p) for p in paths]
     runs = [r for r in loaded if r.result.completed]
     failed = [r for r in loaded if not r.result.completed]
@@ -404,21 +408,31 @@ def report(paths: list[Path], out_dir: Path) -> list[Path]:
         joint = pick(runs, "joint", main.exoskeleton, main.process)
         if joint:
             controllers["joint"] = joint
-        written.append(figure_joints(controllers, synergies.joints, out_dir / "fig11_joint_angles.png"))
+        written.append(figure_joints(controllers, synergies.joints,
+                                     out_dir / "fig11_joint_angles.png", joint_span))
     summary_path = out_dir / "summary.md"
     summary_path.write_text(summary(runs, failed, synergies))
     _drawn()
     return written + [summary_path]
 
 
-def report_command(args: argparse.Namespace) -> int:
-    """Run ``exocosim report``; returns the exit code."""
-    from master.cosim.results import ResultError
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``exocosim report``."""
+    parser.add_argument("results", type=Path, nargs="+", help="result files (.csv or .parquet)")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="folder of the figures and summary (default: the first result's)")
+    parser.add_argument("--joint-span", type=float, default=JOINT_SPAN, metavar="DEG",
+                        help=f"least y-range of a joint-angle panel in degrees, so that noise is not "
+                             f"magnified (default {JOINT_SPAN:g}; 0: automatic)")
 
-    try:
-        for path in report(args.results, args.out or args.results[0].parent):
-            print(f"wrote {path}")
-    except (ResultError, AnalysisError, ValueError) as error:
-        print(f"exocosim report: {error}", file=sys.stderr)
-        return EXIT_USAGE
+
+def command(args: argparse.Namespace) -> int:
+    """Run ``exocosim report``; returns the exit code."""
+    for path in report(args.results, args.out or args.results[0].parent, args.joint_span):
+        print(f"wrote {path}")
     return EXIT_OK
+
+
+def covers(system: "System") -> bool:
+    """Whether the report has figures for a run of this system: a paper system with a human."""
+    return system.scenario.system == topology.PAPER.name and "human" in system.interfaces

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from master.cosim import results
-from master.errors import UsageError
+from master.errors import EXIT_OK, UsageError
 from master.paper.anatomy import JOINTS, joint_label
 
 ELEMENT = re.compile(r"^(?P<base>[^\[]+)\[(?P<index>[0-9,]+)\]$")
@@ -181,11 +181,21 @@ def figure(result: results.Result, patterns: list[str], out: Path,
     return out
 
 
-def plot_command(args: argparse.Namespace) -> int:
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``exocosim plot``."""
+    parser.add_argument("results", type=Path, help="a result file (.csv or .parquet)")
+    parser.add_argument("variables", nargs="+", metavar="VAR",
+                        help="human.q_H (a vector), human.q_H[8] (an element), 'coupling.F_*' "
+                             "(a wildcard: * any text, ? one character)")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="the .png/.pdf/.svg to write (default: RESULTS_plot.png)")
+    parser.add_argument("--t0", type=float, default=None, help="from this time [s]")
+    parser.add_argument("--t1", type=float, default=None, help="to this time [s]")
+
+
+def command(args: argparse.Namespace) -> int:
     """Run ``exocosim plot``; returns the exit code."""
     result = results.load(args.results)
     out = args.out or args.results.with_name(f"{args.results.stem}_plot.png")
-    path = figure(result, args.variables, out, args.t0, args.t1)
-    print(f"wrote {path}")
-    return 0
-
+    print(f"wrote {figure(result, args.variables, out, args.t0, args.t1)}")
+    return EXIT_OK

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from master.cosim import results
-from master.errors import UsageError
+from master.errors import EXIT_OK, UsageError
 
 BACKENDS = ("egl", "osmesa")
 INSTALL_HINT = ("no offscreen OpenGL for MuJoCo: install EGL (Debian: apt-get install libegl1 "
@@ -291,7 +291,23 @@ class ProgressBar:
         sys.stderr.flush()
 
 
-def replay_command(args) -> int:
+def add_arguments(parser) -> None:
+    """The options of ``exocosim replay``."""
+    parser.add_argument("results", type=Path, help="a result file (.csv or .parquet)")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="the .mp4 to write (default: beside the results); with --frames the "
+                             "folder of the images")
+    parser.add_argument("--fps", type=float, default=30.0, help="frames per second (30)")
+    parser.add_argument("--speed", type=float, default=1.0,
+                        help="simulated seconds per second of video (1)")
+    parser.add_argument("--size", default="1280x720", help="WIDTHxHEIGHT in pixels (1280x720)")
+    parser.add_argument("--camera", default="paper", help="paper, front, side or top")
+    parser.add_argument("--frames", default=None, metavar="T1,T2,...",
+                        help="write still PNG images at these simulated times [s] instead")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def command(args) -> int:
     """Run ``exocosim replay``: the video, or with ``--frames`` still images; returns the exit code."""
     result = results.load(args.results)
     size = parse_size(args.size)
@@ -302,10 +318,9 @@ def replay_command(args) -> int:
             raise RenderError(f"--frames {args.frames!r}: expected times in s, e.g. 2,4.5,7") \
                 from None
         out_dir = args.out or args.results.parent
-        images = stills(result, at, out_dir, args.results.stem, size, args.camera)
-        for path in images:
+        for path in stills(result, at, out_dir, args.results.stem, size, args.camera):
             print(f"wrote {path}")
-        return 0
+        return EXIT_OK
     out = args.out or args.results.with_suffix(".mp4")
     if out.suffix != ".mp4":
         raise RenderError(f"{out.name}: the video is an .mp4 file")
@@ -313,4 +328,13 @@ def replay_command(args) -> int:
     bar = None if args.quiet or not sys.stderr.isatty() else ProgressBar()
     video(result, out, args.fps, args.speed, size, args.camera, bar)
     print(f"wrote {out} ({time.perf_counter() - began:.1f} s)")
-    return 0
+    return EXIT_OK
+
+
+def after_run(args) -> int:
+    """``exocosim run --video``: the replay video of the run just written, beside its results."""
+    out = args.results_file.with_suffix(".mp4")
+    bar = None if args.quiet or not sys.stderr.isatty() else ProgressBar()
+    video(results.load(args.results_file), out, progress=bar)
+    print(f"video: {out}")
+    return EXIT_OK

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from master.cosim import results
-from master.errors import UsageError
+from master.errors import EXIT_OK, UsageError
 from master.view import plot, replay
 
 DEFAULT_PLOTS = ["human.q_H", "human.u", "coupling.F_Hc"]
@@ -268,7 +268,19 @@ def _escape(text: str) -> str:
     return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 
-def view_command(args: argparse.Namespace) -> int:
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``exocosim view``."""
+    parser.add_argument("results", type=Path, help="a result file (.csv or .parquet)")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="the .html to write (default: beside the results)")
+    parser.add_argument("--fps", type=float, default=30.0,
+                        help="animation frames per simulated second (30)")
+    parser.add_argument("--plot", dest="variables", action="append", default=None, metavar="VAR",
+                        help="a variable to plot under the scene (as `exocosim plot` takes them); "
+                             "repeatable (default: joint angles, activations, coupling wrench)")
+
+
+def command(args: argparse.Namespace) -> int:
     """Run ``exocosim view``; returns the exit code."""
     result = results.load(args.results)
     out = args.out or args.results.with_suffix(".html")
@@ -279,4 +291,4 @@ def view_command(args: argparse.Namespace) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
     print(f"wrote {out} ({len(text) / 1e6:.1f} MB, {time.perf_counter() - began:.1f} s)")
-    return 0
+    return EXIT_OK
