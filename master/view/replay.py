@@ -10,6 +10,7 @@ The video is encoded by the ffmpeg that the ``imageio-ffmpeg`` wheel carries.
 
 from __future__ import annotations
 
+import importlib
 import os
 import subprocess
 import sys
@@ -37,23 +38,27 @@ class RenderError(UsageError):
 # ---- the OpenGL backend -----------------------------------------------------------------------------
 
 def choose_backend() -> str:
-    """Set ``MUJOCO_GL`` to the first offscreen backend that creates a context here; returns it.
+    """Make MuJoCo render offscreen through the first backend that creates a context here (or the
+    one the user set in ``MUJOCO_GL``); returns its name.
 
-    A backend the user set in ``MUJOCO_GL`` is kept. MuJoCo reads the variable when it is first
-    imported, so each candidate is tried in a child process.
+    MuJoCo takes its backend from ``MUJOCO_GL`` when it is first imported, usually before a command
+    runs: each candidate is tried in a child process, and the chosen one replaces MuJoCo's.
     """
-    chosen = os.environ.get("MUJOCO_GL")
-    if chosen:
-        return chosen
-    if "mujoco" in sys.modules:
-        raise RenderError("MuJoCo was imported before an OpenGL backend was chosen: set MUJOCO_GL "
-                          "(egl or osmesa)")
+    chosen = os.environ.get("MUJOCO_GL") or _probe()
+    os.environ["MUJOCO_GL"] = chosen
+    os.environ.setdefault("PYOPENGL_PLATFORM", chosen)
+    if chosen in BACKENDS and "mujoco" in sys.modules:
+        from mujoco.rendering.classic import gl_context
+
+        gl_context.GLContext = importlib.import_module(f"mujoco.{chosen}").GLContext
+    return chosen
+
+
+def _probe() -> str:
     probe = "import mujoco; c = mujoco.GLContext(16, 16); c.make_current(); c.free()"
     for backend in BACKENDS:
         env = dict(os.environ, MUJOCO_GL=backend, PYOPENGL_PLATFORM=backend)
-        done = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True)
-        if done.returncode == 0:
-            os.environ["MUJOCO_GL"] = os.environ["PYOPENGL_PLATFORM"] = backend
+        if subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True).returncode == 0:
             return backend
     raise RenderError(INSTALL_HINT)
 

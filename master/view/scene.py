@@ -167,6 +167,9 @@ def build(result: results.Result) -> Scene:
             base.pos, base.quat = pose[:3], pose[3:]
         _draw_exoskeleton(exo)
         _attach(spec, exo, "exoskeleton/")
+    spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, rgb1=[0.75, 0.82, 0.9],
+                     rgb2=[0.2, 0.22, 0.3], width=64, height=64)
     _add_wall(world)
     _add_cameras(world)
     _add_lights(world)

@@ -11,7 +11,8 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
 
-from master.cosim import results, scenario, simulation  # noqa: E402
+import master  # noqa: E402
+from master.cosim import results  # noqa: E402
 
 SCENARIO = Path(__file__).resolve().parents[3] / "scenarios" / "drilling.yaml"
 STOP = 2.3   # s: past the first wall contact at 2.0 s, so the process wrench acts
@@ -20,8 +21,7 @@ STOP = 2.3   # s: past the first wall contact at 2.0 s, so the process wrench ac
 @pytest.fixture(scope="session")
 def drilling_file(tmp_path_factory) -> Path:
     """The result file of the drilling scenario's first 2.3 s (human, exoskeleton, process)."""
-    system = scenario.bind(scenario.load(SCENARIO, [f"stop={STOP}"]))
-    result = simulation.run(system)
+    result = master.run_file(SCENARIO, [f"stop={STOP}"])
     assert result.completed, result.message
     return results.write(result, tmp_path_factory.mktemp("drilling") / "drilling.csv")
 
