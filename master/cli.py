@@ -35,14 +35,17 @@ COMMANDS = {
 }
 
 
-def parser() -> argparse.ArgumentParser:
-    """The argument parser of every command."""
+def parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser: every command, with the options of ``command`` (of every command if
+    None). Only the modules of those commands are imported, so a command loads what it needs."""
     top = argparse.ArgumentParser(prog="exocosim", description="Co-simulation of an upper-limb "
                                   "human, an arm exoskeleton and a power tool (FMI 2.0).")
     top.add_argument("-v", "--verbose", action="store_true", help="show the FMUs' info messages")
     commands = top.add_subparsers(dest="command", required=True)
     for name, (module, help_text) in COMMANDS.items():
-        _module(name).add_arguments(commands.add_parser(name, help=help_text))
+        sub = commands.add_parser(name, help=help_text)
+        if command in (None, name):
+            _module(name).add_arguments(sub)
     return top
 
 
@@ -52,7 +55,9 @@ def _module(name: str):
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``exocosim`` console script; returns the exit code."""
-    args = parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else argv
+    asked = next((a for a in argv if not a.startswith("-")), None)   # the command's name
+    args = parser(asked if asked in COMMANDS else None).parse_args(argv)
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
                         format="%(name)s: %(message)s")
     try:

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
+import threading
 from pathlib import Path
 
 import master
@@ -34,7 +36,6 @@ def add_overrides(parser: argparse.ArgumentParser) -> None:
 
 def command(args: argparse.Namespace) -> int:
     from master.cosim import results, simulation
-    from master.paper import report
 
     loaded = master.load_scenario(args.scenario, args.overrides)
     out_dir = args.out if args.out is not None else Path("results") / args.scenario.stem
@@ -42,6 +43,10 @@ def command(args: argparse.Namespace) -> int:
     results.check_writable(output)
     system = master.bind(loaded)
     bar = None if args.quiet or not sys.stderr.isatty() else ProgressBar(loaded.start, loaded.stop)
+    if not args.no_figures:
+        # The figures' modules (matplotlib) load on the other core while the C loop simulates.
+        threading.Thread(target=importlib.import_module, args=("master.paper.report",),
+                         daemon=True).start()
     result = simulation.run(system, bar)
     if bar:
         bar.close()
@@ -49,6 +54,8 @@ def command(args: argparse.Namespace) -> int:
     summary = _summary(result.statistics, bool(system.bonds))
     if result.completed:
         print(f"{summary}; results: {path}")
+        from master.paper import report
+
         if not args.no_figures and report.covers(system):
             _figures(path)
         return EXIT_OK

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -63,3 +65,14 @@ def test_bad_requests_are_one_line_errors(drilling_file, tmp_path, capsys, argum
     assert cli.main(["replay", str(drilling_file), *arguments, "--quiet"]) == 2
     error = capsys.readouterr().err.strip()
     assert message in error and "\n" not in error
+
+
+def test_run_with_video_writes_the_replay_beside_the_results(tmp_path, capsys):
+    scenario = Path(__file__).resolve().parents[3] / "scenarios" / "drilling.yaml"
+    assert cli.main(["run", str(scenario), "--set", "stop=0.1", "--out", str(tmp_path),
+                     "--no-figures", "--video", "--quiet"]) == 0
+    assert f"video: {tmp_path / 'drilling.mp4'}" in capsys.readouterr().out
+    import imageio_ffmpeg
+
+    frames = list(imageio_ffmpeg.read_frames(str(tmp_path / "drilling.mp4")))
+    assert frames[0]["size"] == (1280, 720) and len(frames) - 1 == 4   # 0.1 s at 30 fps
