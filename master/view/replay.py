@@ -76,6 +76,22 @@ class Frames:
     forces: dict[str, np.ndarray]       # variable -> (frames x 3) force [N]
     hand: np.ndarray                    # where the coupling force acts: H_c [m]
 
+    def pose(self, scene, k: int) -> None:
+        """Pose the scene (master/view/scene.py) as at frame ``k``."""
+        scene.pose(self.q_H[k], None if self.q_E is None else self.q_E[k],
+                   None if self.activation is None else self.activation[k])
+
+    def arrows(self, scene, k: int) -> list[tuple[str, np.ndarray, np.ndarray]]:
+        """(force variable, start, end) of each force arrow at frame ``k`` of the posed scene: the
+        coupling force at the hand H_c, the process force at the tool tip, ``FORCE_SCALE`` m per N."""
+        from master.view.scene import TOOL_TIP_SITE
+
+        anchors = {"coupling.F_Hc": None if self.hand is None else self.hand[k],
+                   "process.F_Ee": scene.site(TOOL_TIP_SITE) if scene.exoskeleton_qpos.size
+                   else None}
+        return [(name, anchors[name], anchors[name] + FORCE_SCALE * force[k])
+                for name, force in self.forces.items() if anchors[name] is not None]
+
 
 def frame_times(result: results.Result, fps: float, speed: float) -> np.ndarray:
     """The simulated times of a video's frames: ``speed`` simulated seconds per second of video."""
@@ -135,12 +151,11 @@ class Painter:
         self.option = mujoco.MjvOption()
         self.option.geomgroup[:] = [1, 1, 1, 0, 0, 0]    # group 4: the tendons' wrap surfaces
         self.option.sitegroup[:] = 0
-        self.title = _title(result)
+        self.title = title(result)
 
     def render(self, frames: Frames, k: int) -> np.ndarray:
         """The image (height x width x 3, uint8) of frame ``k``."""
-        self.scene.pose(frames.q_H[k], None if frames.q_E is None else frames.q_E[k],
-                        None if frames.activation is None else frames.activation[k])
+        frames.pose(self.scene, k)
         self.renderer.update_scene(self.scene.data, self.camera, self.option)
         self._arrows(frames, k)
         image = self.renderer.render()
@@ -149,28 +164,22 @@ class Painter:
     def _arrows(self, frames: Frames, k: int) -> None:
         import mujoco
 
-        from master.view.scene import TOOL_TIP_SITE
-
         scn = self.renderer.scene
-        anchors = {"coupling.F_Hc": frames.hand[k] if frames.hand is not None else None,
-                   "process.F_Ee": self.scene.site(TOOL_TIP_SITE)
-                   if self.scene.exoskeleton_qpos.size else None}
-        for name, force in frames.forces.items():
-            start = anchors[name]
-            if start is None or np.linalg.norm(force[k]) < 1e-6 or scn.ngeom >= scn.maxgeom:
+        for name, start, end in frames.arrows(self.scene, k):
+            if np.linalg.norm(end - start) < 1e-8 or scn.ngeom >= scn.maxgeom:
                 continue
             geom = scn.geoms[scn.ngeom]
             mujoco.mjv_initGeom(geom, mujoco.mjtGeom.mjGEOM_ARROW, np.zeros(3), np.zeros(3),
                                 np.zeros(9), np.array(FORCE_COLOURS[name], dtype=np.float32))
-            mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_ARROW, 0.006, start,
-                                 start + FORCE_SCALE * force[k])
+            mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_ARROW, 0.006, start, end)
             scn.ngeom += 1
 
     def close(self) -> None:
         self.renderer.close()
 
 
-def _title(result: results.Result) -> str:
+def title(result: results.Result) -> str:
+    """The run's scenario name and description, for a frame or a page."""
     scenario_file = result.metadata.get("scenario_file")
     name = Path(scenario_file).stem if scenario_file else "run"
     description = (result.scenario or {}).get("description") or ""
@@ -187,7 +196,7 @@ def _caption(image: np.ndarray, text: str) -> np.ndarray:
     draw.rectangle([0, 0, image.shape[1], int(1.6 * size)], fill=(0, 0, 0))
     draw.text((int(0.5 * size), int(0.25 * size)), text, fill=(255, 255, 255), font=font)
     legend = "arrows: coupling force on the hand (green), process force on the drill (orange), " \
-             f"{1 / FORCE_SCALE:g} N per m; muscles: activation 0 blue, 1 red"
+             f"{100 * FORCE_SCALE:g} cm per N; muscles: activation 0 blue, 1 red"
     small = ImageFont.load_default(size=max(10, size * 2 // 3))
     draw.text((int(0.5 * size), image.shape[0] - int(1.3 * size)), legend, fill=(230, 230, 230),
               font=small)

@@ -28,7 +28,6 @@ from master.view import plot, replay
 
 DEFAULT_PLOTS = ["human.q_H", "human.u", "coupling.F_Hc"]
 PLOT_POINTS = 1500           # at most this many samples of each plotted curve
-FORCE_SCALE = replay.FORCE_SCALE
 ROOT = ("meshcat", "scene")
 
 
@@ -130,26 +129,19 @@ def animation_command(scene, frames: replay.Frames, fps: float) -> dict:
     animation = Animation(default_framerate=fps)
     root = MeshcatPath(ROOT)
     for k in range(len(frames.times)):
-        _pose(scene, frames, k)
+        frames.pose(scene, k)
         at = AnimationFrameVisualizer(animation, root, k)
         for body in range(1, model.nbody):
             at[body_path(model, body)].set_transform(_matrix(data.xpos[body], data.xquat[body]))
     return SetAnimation(animation, play=False, repetitions=1).lower()
 
 
-def _pose(scene, frames: replay.Frames, k: int) -> None:
-    scene.pose(frames.q_H[k], None if frames.q_E is None else frames.q_E[k],
-               None if frames.activation is None else frames.activation[k])
-
-
 def moving_lines(scene, frames: replay.Frames) -> Lines:
     """The tendons' paths (coloured as the scene colours them) and the force arrows at every frame."""
-    from master.view.scene import TOOL_TIP_SITE
-
     model, data = scene.model, scene.data
     positions, colours = [], []
     for k in range(len(frames.times)):
-        _pose(scene, frames, k)
+        frames.pose(scene, k)
         segments, tints = [], []
         for t in range(model.ntendon):
             start, count = data.ten_wrapadr[t], data.ten_wrapnum[t]
@@ -160,13 +152,9 @@ def moving_lines(scene, frames: replay.Frames) -> Lines:
                     continue
                 segments.append((points[a], points[a + 1]))
                 tints.append(model.tendon_rgba[t, :3])
-        anchors = {"coupling.F_Hc": None if frames.hand is None else frames.hand[k],
-                   "process.F_Ee": scene.site(TOOL_TIP_SITE) if scene.exoskeleton_qpos.size
-                   else None}
-        for name, force in frames.forces.items():
-            if anchors[name] is not None:
-                segments.append((anchors[name], anchors[name] + FORCE_SCALE * force[k]))
-                tints.append(replay.FORCE_COLOURS[name][:3])
+        for name, start, end in frames.arrows(scene, k):
+            segments.append((start, end))
+            tints.append(replay.FORCE_COLOURS[name][:3])
         positions.append(segments)
         colours.append(tints)
     width = max(len(s) for s in positions)
@@ -230,7 +218,7 @@ def page(result: results.Result, fps: float = 30.0, plots: list[str] | None = No
     if plots is None:
         plots = [p for p in DEFAULT_PLOTS if any(plot.base_name(c) == p for c in columns)]
     payload = {
-        "title": replay._title(result),
+        "title": replay.title(result),
         "t0": float(times[0]),
         "fps": fps,
         "frames": len(times),
