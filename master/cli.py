@@ -26,7 +26,7 @@ COMMANDS = {
     "export-ssp": ("master.commands.export_ssp", "write a scenario as an SSP file"),
     "identify": ("master.paper.identify",
                  "make the drilling demonstration and identify its kinematic synergies"),
-    "study": ("master.paper.study", "run all studies of the paper's evaluation and write their report"),
+    "study": ("master.view.study", "run all studies of the paper's evaluation and write their report"),
     "report": ("master.paper.report", "figures and summary from result files"),
     "replay": ("master.view.replay", "an MP4 video (or still images) of a run in 3D"),
     "view": ("master.view.web",

@@ -76,3 +76,14 @@ def test_run_with_video_writes_the_replay_beside_the_results(tmp_path, capsys):
 
     frames = list(imageio_ffmpeg.read_frames(str(tmp_path / "drilling.mp4")))
     assert frames[0]["size"] == (1280, 720) and len(frames) - 1 == 4   # 0.1 s at 30 fps
+
+
+def test_the_study_image_sequence_shows_the_drilling_moments(drilling, tmp_path):
+    from master.view import study
+
+    # Start, wall contact at 2.0 s (the process wrench starts acting), end.
+    times = study.sequence_times(drilling)
+    assert times[0] == 0 and times[1] == pytest.approx(2.0, abs=0.011) and times[-1] == 2.3
+    path = study.image_sequence(drilling, tmp_path)
+    width, height = study.STILL_SIZE
+    assert Image.open(path).size == (len(times) * width, height)
