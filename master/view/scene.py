@@ -48,6 +48,7 @@ DRILL = (0.15, 0.35, 0.75, 1.0)
 WALL = (0.75, 0.72, 0.68, 0.35)
 EXOSKELETON_METAL = (0.45, 0.47, 0.5, 1.0)
 MUSCLE_WIDTH = 0.0035
+_VISUAL = dict(contype=0, conaffinity=0, group=0, mass=0.0)   # shapes only: no mass, no contact
 
 
 class SceneError(UsageError):
@@ -240,8 +241,6 @@ def _bone(body: mujoco.MjsBody, start, end, radius: float) -> None:
     body.add_geom(type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[radius, 0, 0],
                   fromto=np.concatenate([start, end]), rgba=BONE, **_VISUAL)
 
-
-_VISUAL = dict(contype=0, conaffinity=0, group=0, mass=0.0)
 
 
 def _draw_exoskeleton(spec: mujoco.MjSpec) -> None:
