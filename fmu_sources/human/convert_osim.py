@@ -22,13 +22,15 @@ import csv
 import math
 import sys
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import mujoco
 import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import least_squares
+
+from master.fmu import declaration
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
@@ -49,11 +51,10 @@ SEGMENTS = {
 HAND_ROOT = "proximal_row"      # DAS4 carpal row; it and everything distal form the rigid hand
 HAND_FRAME = "palm"             # the hand body's frame is the DAS4 palm frame (wrist flexion 0)
 WRIST_COORDINATE = "flexion"    # DAS4 radiocarpal flexion -> hinge RC_x
-JOINT_ORDER = ["SC_y", "SC_z", "SC_x", "AC_y", "AC_z", "AC_x", "GH_y", "GH_z", "GH_yy",
-               "EL_x", "PS_y", "RC_x"]
+JOINT_ORDER = declaration.load(HERE / "model.yaml").names("joint")  # the FMU's joints, in order
 
 # Scapulothoracic gliding plane and conoid ligament of the DAS3 real-time model, in the DAS thorax
-# and scapula/clavicle frames (reference/human_model_facts.md).
+# and scapula/clavicle frames (Chadwick et al. 2014).
 THORAX_ELLIPSOID_CENTRE = (0.0, -0.1486, 0.0591)
 THORAX_ELLIPSOID_RADII = (0.147, 0.2079, 0.0944)
 SCAPULA_TS = (-0.1274, -0.0228, -0.0346)
@@ -410,6 +411,14 @@ def _hand_members(model: OsimModel) -> dict:
     return members
 
 
+def _wrist_stages(model: OsimModel) -> tuple:
+    """DAS4's radiocarpal and midcarpal joints and their flexion rotations."""
+    radiocarpal = next(j for j in model.joints.values() if j.child == HAND_ROOT)
+    midcarpal = next(j for j in model.joints.values() if j.parent == HAND_ROOT and j.child == HAND_FRAME)
+    first = next(r for r in radiocarpal.rotations if r.coordinate == WRIST_COORDINATE)
+    return radiocarpal, midcarpal, first, midcarpal.rotations[-1]
+
+
 def _wrist_hinge(model: OsimModel, to_palm: Frame) -> Hinge:
     """One hinge for DAS4's two-stage wrist flexion.
 
@@ -419,10 +428,7 @@ def _wrist_hinge(model: OsimModel, to_palm: Frame) -> Hinge:
     rate is 0.985 of DAS4's, and the hand's orientation differs from DAS4's by less than 4 deg over
     the full +-70 deg range (docs/human_model.md).
     """
-    radiocarpal = next(j for j in model.joints.values() if j.child == HAND_ROOT)
-    midcarpal = next(j for j in model.joints.values() if j.parent == HAND_ROOT and j.child == HAND_FRAME)
-    first = next(r for r in radiocarpal.rotations if r.coordinate == WRIST_COORDINATE)
-    second = midcarpal.rotations[-1]
+    radiocarpal, midcarpal, first, second = _wrist_stages(model)
     for joint, rotation in ((radiocarpal, first), (midcarpal, second)):
         for other in joint.rotations:
             if other is not rotation and joint.coordinates.get(other.coordinate, (0.0,))[0] != 0.0:
@@ -442,6 +448,91 @@ def _wrist_hinge(model: OsimModel, to_palm: Frame) -> Hinge:
     point = np.cross(omega, velocity) / (omega @ omega)
     default, limits = radiocarpal.coordinates[WRIST_COORDINATE]
     return Hinge("RC_x", omega / np.linalg.norm(omega), point, limits, default)
+
+
+def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * k @ k
+
+
+@dataclass
+class TwoStageWrist:
+    """DAS4's wrist flexion and the model's single hinge, both as frames in the radius frame.
+
+    DAS4 turns the carpal row about the radiocarpal axis and the palm about the midcarpal axis,
+    each by its share of the flexion angle. The retinacula of ECRL, ECRB, FCR and FCU (tori) sit on
+    the carpal row, which turns with half the flexion: no point fixed to the radius or to the hand
+    moves like them. Each becomes a via point on the hand placed so that the path through it has the
+    moment arm and length of DAS4's path through the carpal point over the wrist's range
+    (fit_carpal_via_point).
+    """
+
+    radiocarpal: Frame        # carpal row in the radius at zero flexion
+    radiocarpal_axis: np.ndarray
+    radiocarpal_rate: float   # carpal-row angle per unit flexion
+    midcarpal: Frame          # palm in the carpal row at zero flexion
+    midcarpal_axis: np.ndarray
+    midcarpal_rate: float
+    hand: Frame               # the model's hand (palm frame) in the radius at zero flexion
+    hinge: Hinge              # RC_x, in the palm frame
+
+    def row(self, flexion: float) -> Frame:
+        """DAS4's carpal row in the radius frame."""
+        return self.radiocarpal * Frame(np.zeros(3), _axis_rotation(self.radiocarpal_axis,
+                                                                    self.radiocarpal_rate * flexion))
+
+    def palm(self, flexion: float) -> Frame:
+        """DAS4's palm in the radius frame."""
+        turn = Frame(np.zeros(3), _axis_rotation(self.midcarpal_axis, self.midcarpal_rate * flexion))
+        return self.row(flexion) * self.midcarpal * turn
+
+    def model_hand(self, flexion: float) -> Frame:
+        """The model's hand (one hinge) in the radius frame."""
+        rot = _axis_rotation(self.hinge.axis, flexion)
+        return self.hand * Frame(self.hinge.pos - rot @ self.hinge.pos, rot)
+
+    def fit_carpal_via_point(self, radius_point, carpal_point, hand_point, samples: int = 41) -> np.ndarray:
+        """The hand-fixed via point (palm frame) whose path radius point - via - hand point best
+        reproduces the moment arm (and, weakly, the length) of DAS4's path radius point - carpal
+        point (on the carpal row) - hand point over the central 80 % of the wrist's range.
+        `carpal_point` is given in the palm frame at zero flexion, where it starts the fit."""
+        low, high = self.hinge.range
+        margin = 0.1 * (high - low)
+        angles = np.linspace(low + margin, high - margin, samples)
+        on_row = self.row(0.0).inverse().apply(self.hand.apply(carpal_point))
+        step = 1e-4
+
+        def das4_length(flexion: float) -> float:
+            c, b = self.row(flexion).apply(on_row), self.palm(flexion).apply(hand_point)
+            return float(np.linalg.norm(c - radius_point) + np.linalg.norm(b - c))
+
+        def model_length(via: np.ndarray, flexion: float) -> float:
+            hand = self.model_hand(flexion)
+            v, b = hand.apply(via), hand.apply(hand_point)
+            return float(np.linalg.norm(v - radius_point) + np.linalg.norm(b - v))
+
+        def arms(length) -> np.ndarray:
+            return np.array([(length(x - step) - length(x + step)) / (2 * step) for x in angles])
+
+        target_arms = arms(das4_length)
+        target_lengths = np.array([das4_length(x) for x in angles])
+
+        def residual(via: np.ndarray) -> np.ndarray:
+            own_arms = arms(lambda x: model_length(via, x))
+            own_lengths = np.array([model_length(via, x) for x in angles])
+            # moment arms to 0.1 mm, lengths to 1 mm, the point kept near the retinaculum (2 cm)
+            return np.concatenate([(own_arms - target_arms) / 1e-4, (own_lengths - target_lengths) / 1e-3,
+                                   (via - carpal_point) / 0.02])
+
+        return least_squares(residual, np.asarray(carpal_point, dtype=float)).x
+
+
+def two_stage_wrist(model: OsimModel, hand: Segment) -> TwoStageWrist:
+    """DAS4's two wrist stages and the model's hinge (see _wrist_hinge)."""
+    radiocarpal, midcarpal, first, second = _wrist_stages(model)
+    return TwoStageWrist(radiocarpal.parent_offset * radiocarpal.child_offset.inverse(), first.axis, first.slope,
+                         midcarpal.parent_offset * midcarpal.child_offset.inverse(), second.axis,
+                         second.slope * model.couplings[second.coordinate][1], hand.frame, hand.hinges[0])
 
 
 def _hand_segment(model: OsimModel) -> Segment:
@@ -488,6 +579,7 @@ class Element:
     representative: str
     fmax: float
     without_wraps: list
+    recentred: bool = False   # tendon slack length re-estimated (recentre_operating_ranges)
 
 
 def read_mapping(path: Path, model: OsimModel) -> list:
@@ -509,7 +601,12 @@ def read_mapping(path: Path, model: OsimModel) -> list:
             if unknown:
                 raise ValueError(f"{path.name}: element {row['element']}: {row['representative']} "
                                  f"has no wrap {unknown}")
-            elements.append(Element(row["element"], row["representative"], total, without))
+            operating_range = row["operating_range"].strip()
+            if operating_range not in ("", "recentred"):
+                raise ValueError(f"{path.name}: element {row['element']}: operating_range must be empty or "
+                                 f"'recentred', not '{operating_range}'")
+            elements.append(Element(row["element"], row["representative"], total, without,
+                                    operating_range == "recentred"))
     names = [e.name for e in elements]
     if len(set(names)) != len(names):
         raise ValueError(f"{path.name}: duplicate element names")
@@ -559,9 +656,10 @@ def tendon_path(element: Element, model: OsimModel, frames: dict) -> TendonPath:
 # an OpenSim quadrant ("-x": wrap only over the object's -x side) becomes a side site. A torus (the
 # wrist retinacula of DAS4) becomes a via point where the path threads its few-millimetre hole in
 # the home posture (torus_via_point). Ellipsoids have no MuJoCo counterpart: each tendon gets its
-# own cylinder, fitted to the ellipsoid where that tendon runs over it in the home posture
-# (fit_ellipsoid_cylinder). Every wrap acts on the path segment that passes closest to the object
-# in the home posture.
+# own sphere, on the circle fitted to the ellipsoid where that tendon runs over it in the home
+# posture (fit_ellipsoid_section). Every wrap acts on the path segment that passes closest to the
+# object in the home posture, among the segments that move against it (_closest_segment). The
+# carpal retinacula become via points on the hand fitted to DAS4's two-stage wrist (TwoStageWrist).
 
 
 @dataclass
@@ -569,6 +667,7 @@ class WrapObject:
     name: str
     kind: str             # WrapSphere | WrapCylinder | WrapEllipsoid | WrapTorus
     body: str             # MuJoCo body
+    osim_body: str
     frame: Frame          # in the body frame, OpenSim axes
     quadrant: str
     dims: dict
@@ -583,19 +682,19 @@ def wrap_objects(model: OsimModel, frames: dict) -> dict:
         mj_body, to_body = frames[osim_body]
         for name, wrap in body.wraps.items():
             dims = {k: v for k, v in wrap.items() if k not in ("type", "frame", "quadrant")}
-            objects[name] = WrapObject(name, wrap["type"], mj_body, to_body * wrap["frame"],
+            objects[name] = WrapObject(name, wrap["type"], mj_body, osim_body, to_body * wrap["frame"],
                                        wrap["quadrant"], dims)
     return objects
 
 
-def fit_ellipsoid_cylinder(ellipsoid: WrapObject, a: np.ndarray, b: np.ndarray, margin: float = 0.002):
-    """Cylinder (frame with axis z, radius) standing in for an ellipsoid under the segment a-b.
+def fit_ellipsoid_section(ellipsoid: WrapObject, a: np.ndarray, b: np.ndarray, margin: float = 0.002):
+    """Circle (frame with the plane's normal as z, radius) fitted to an ellipsoid under the segment a-b.
 
     In the plane through the ellipsoid centre and both end points, the ellipsoid's section between
-    the directions of a and b is fitted by a circle (least squares); the cylinder stands on that
-    circle, normal to the plane. Its radius is reduced, if needed, to leave both end points `margin`
-    outside it (MuJoCo does not wrap a segment whose end lies inside the geom). Returns the frame,
-    the radius and the point of the section midway between a and b (the side to wrap over).
+    the directions of a and b is fitted by a circle (least squares). Its radius is reduced, if
+    needed, to leave both end points `margin` outside it (MuJoCo does not wrap a segment whose end
+    lies inside the geom). Returns the frame, the radius and the point of the section midway
+    between a and b (the side to wrap over).
     """
     centre, rot, radii = ellipsoid.frame.pos, ellipsoid.frame.rot, ellipsoid.dims["dimensions"]
     normal = np.cross(a - centre, b - centre)
@@ -658,15 +757,22 @@ class HomeGeometry:
         return C.T @ (rot.T @ (point - origin))
 
 
-def place_wraps(path: TendonPath, objects: dict, home: HomeGeometry, writer: "MjcfWriter") -> None:
+def place_wraps(path: TendonPath, objects: dict, home: HomeGeometry, writer: "MjcfWriter",
+                wrist: "TwoStageWrist") -> None:
     """Turn the path's OpenSim wraps into via sites and wrap geoms, each on the segment closest to
     it in the home posture."""
     wraps = [objects[name] for name in path.wraps]
     for wrap in [w for w in wraps if w.kind == "WrapTorus"]:
         index = _closest_segment(path, wrap, home)
-        a, b = (home.local(wrap.body, home.world(s.body, s.pos)) for s in path.sites[index:index + 2])
-        via = Site(f"{path.element.name}_{wrap.name}", wrap.body, torus_via_point(wrap, a, b))
-        path.sites.insert(index + 1, via)
+        ends = path.sites[index:index + 2]
+        a, b = (home.local(wrap.body, home.world(s.body, s.pos)) for s in ends)
+        via = torus_via_point(wrap, a, b)
+        if wrap.osim_body == HAND_ROOT:
+            if [s.body for s in ends] != ["radius", "hand"]:
+                raise ValueError(f"{path.element.name}: the carpal retinaculum {wrap.name} must lie "
+                                 "between a radius and a hand point")
+            via = wrist.fit_carpal_via_point(ends[0].pos, via, ends[1].pos)
+        path.sites.insert(index + 1, Site(f"{path.element.name}_{wrap.name}", wrap.body, via))
     for wrap in [w for w in wraps if w.kind != "WrapTorus"]:
         index = _closest_segment(path, wrap, home)
         if any(g.after == index for g in path.geoms):
@@ -680,10 +786,77 @@ def place_wraps(path: TendonPath, objects: dict, home: HomeGeometry, writer: "Mj
 
 
 def _closest_segment(path: TendonPath, wrap: WrapObject, home: HomeGeometry) -> int:
+    """The path segment passing closest to the wrap object in the home posture, among the segments
+    the object can act on: a segment whose ends are on the object's own body never moves against
+    it (OpenSim, which wraps whichever segment of the path meets the object, wraps the moving one)."""
     centre = home.world(wrap.body, wrap.frame.pos)
     ends = [home.world(s.body, s.pos) for s in path.sites]
-    distances = [_distance_to_segment(centre, ends[i], ends[i + 1]) for i in range(len(ends) - 1)]
+    distances = [_distance_to_segment(centre, ends[i], ends[i + 1])
+                 if {path.sites[i].body, path.sites[i + 1].body} != {wrap.body} else math.inf
+                 for i in range(len(ends) - 1)]
     return int(np.argmin(distances))
+
+
+# --------------------------------------------------------------------------------------------------
+# Validation postures and the operating range of the muscle fibres
+
+POSTURE_SEED = 20181001
+POSTURE_COUNT = 24          # postures drawn over the joint ranges
+POSTURE_SPAN = 0.8          # each joint drawn over the central 80 % of its range
+# Extreme but valid postures [rad], each the home posture with these joints changed: the arm abducted
+# 90 deg (thoracohumeral elevation 91 deg in the plane of abduction), elevated forward (79 deg) with
+# the elbow flexed 109 deg, and the forearm fully pronated with the wrist flexed 57 deg.
+EXTREME_POSTURES = {
+    "abducted_90": {"GH_y": 0.0, "GH_z": 1.2, "GH_yy": 0.0},
+    "forward_elbow_flexed": {"GH_y": 1.2, "GH_z": 1.4, "GH_yy": 0.0, "EL_x": 1.9},
+    "pronated_wrist_flexed": {"PS_y": 2.9, "RC_x": 1.0},
+}
+
+
+def validation_postures(model: mujoco.MjModel) -> dict:
+    """The posture set the model is checked on against OpenSim (docs/human_model.md): the home
+    posture, POSTURE_COUNT postures with every joint drawn uniformly over the central POSTURE_SPAN of
+    its range (fixed seed), and EXTREME_POSTURES. Returns name -> qpos in JOINT_ORDER."""
+    home = model.key("home").qpos.copy()
+    lower, upper = model.jnt_range[:, 0], model.jnt_range[:, 1]
+    margin = 0.5 * (1.0 - POSTURE_SPAN) * (upper - lower)
+    rng = np.random.default_rng(POSTURE_SEED)
+    postures = {"home": home}
+    for i in range(POSTURE_COUNT):
+        postures[f"random_{i + 1:02d}"] = rng.uniform(lower + margin, upper - margin)
+    for name, changes in EXTREME_POSTURES.items():
+        q = home.copy()
+        for joint, value in changes.items():
+            q[JOINT_ORDER.index(joint)] = value
+        postures[name] = q
+    return postures
+
+
+def recentre_operating_ranges(paths: list, xml: str) -> None:
+    """Re-estimate the tendon slack length of each element marked `recentred` in the mapping.
+
+    DAS's fibre parameters put a few elements' fibres far beyond their optimal length in every
+    posture (docs/human_model.md). For those, the optimal fibre length and pennation (the fibre
+    architecture, hence the width of the normalised operating range) are kept and the tendon slack
+    length is chosen so that the fibres are at their optimal length in the middle of the element's
+    musculotendon-length range over the validation postures: the operating range is moved, not
+    changed, as in the tendon slack length estimation of Manal and Buchanan (2004).
+    """
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    lengths = []
+    for q in validation_postures(model).values():
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_tendon(model, data)
+        lengths.append(data.ten_length.copy())
+    lengths = np.array(lengths)
+    for i, path in enumerate(paths):
+        if path.element.recentred:
+            middle = 0.5 * (lengths[:, i].min() + lengths[:, i].max())
+            # rigid tendon, constant-thickness pennation: fibre projection l_opt cos(alpha_opt) at l_opt
+            slack = middle - path.muscle.optimal_fibre_length * math.cos(path.muscle.pennation)
+            path.muscle = replace(path.muscle, tendon_slack_length=float(slack))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -747,13 +920,14 @@ class MjcfWriter:
         return self.shared[wrap.name]
 
     def add_ellipsoid_substitute(self, element: str, wrap: WrapObject, a, b) -> tuple:
-        """The element's own cylinder for an ellipsoid, with a side site over the fitted section."""
-        frame, radius, middle = fit_ellipsoid_cylinder(wrap, a, b)
+        """The element's own sphere for an ellipsoid, on the circle fitted to the section under the
+        element, with a side site over that section. A sphere wraps the path in whatever plane it
+        runs, as the ellipsoid does (a cylinder would wrap it across its axis only)."""
+        frame, radius, middle = fit_ellipsoid_section(wrap, a, b)
         if radius <= 0.0:
             raise ValueError(f"{element}: an end point lies inside the ellipsoid {wrap.name}")
         name = f"{element}_{wrap.name}"
-        geom = self._add_geom(wrap.body, f"wrap_{name}", "cylinder",
-                              [radius, float(np.max(wrap.dims["dimensions"]))], frame)
+        geom = self._add_geom(wrap.body, f"wrap_{name}", "sphere", [radius], frame)
         outwards = (middle - frame.pos) / np.linalg.norm(middle - frame.pos)
         side = self.add_site(wrap.body, f"side_{name}", frame.pos + 2.0 * radius * outwards, group="4")
         return geom, side
@@ -881,9 +1055,11 @@ def convert(osim: Path, mapping: Path) -> str:
     home = home_posture(draft, defaults)
     geometry = HomeGeometry(draft, home)
     objects = wrap_objects(model, frames)
+    wrist = two_stage_wrist(model, segments[-1])
     for path in paths:
-        place_wraps(path, objects, geometry, writer)
+        place_wraps(path, objects, geometry, writer, wrist)
     numerics = {"conoid_rest_length": conoid_rest_length(geometry)}
+    recentre_operating_ranges(paths, writer.write(paths, home, numerics))
     return f"<!-- {HEADER} -->\n{writer.write(paths, home, numerics)}\n"
 
 
@@ -898,18 +1074,26 @@ def conoid_rest_length(home: HomeGeometry) -> float:
                                 - home.world("scapula", CONOID_SCAPULA)))
 
 
-def main(argv: list | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def source_arguments(argv: list | None, description: str, out: Path, what: str):
+    """The --osim, --mapping and --out arguments of the model's scripts; None, after a message, if
+    an input file is missing."""
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--osim", type=Path, default=DEFAULT_OSIM, help="DAS4 OpenSim model (das4_v4.osim)")
     parser.add_argument("--mapping", type=Path, default=HERE / "muscle_mapping.csv",
                         help="muscle mapping table")
-    parser.add_argument("--out", type=Path, default=HERE / "resources" / "human.xml",
-                        help="MJCF file to write")
+    parser.add_argument("--out", type=Path, default=out, help=f"{what} to write")
     args = parser.parse_args(argv)
     for path in (args.osim, args.mapping):
         if not path.is_file():
             print(f"error: {path} not found", file=sys.stderr)
-            return 2
+            return None
+    return args
+
+
+def main(argv: list | None = None) -> int:
+    args = source_arguments(argv, __doc__.splitlines()[0], HERE / "resources" / "human.xml", "MJCF file")
+    if args is None:
+        return 2
     try:
         text = convert(args.osim, args.mapping)
         mujoco.MjModel.from_xml_string(text)   # the output must compile

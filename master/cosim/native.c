@@ -164,8 +164,8 @@ static fmi2Status port_call(const Port *p, int code) {
 static int measure_bonds(const Loop *loop, State *s) {
     for (int b = 0; b < loop->bond_count; b++) {
         const Bond *bond = &loop->bonds[b];
-        const int reads[2] = {bond->force_port, bond->velocity_port};
-        for (int r = 0; r < 2; r++) {
+        const int reads[3] = {bond->force_port, bond->velocity_port, bond->applied_port};
+        for (int r = 0; r < 3 && reads[r] >= 0; r++) {
             fmi2Status status = port_call(&loop->ports[reads[r]], OP_GET);
             if (status > fmi2Warning) return failed(s, OP_GET, reads[r], status);
         }
@@ -292,7 +292,8 @@ size_t native_layout(size_t *all, size_t capacity) {
     SIZE(Operation); AT(Operation, code); AT(Operation, index);
     SIZE(Table); AT(Table, times); AT(Table, values); AT(Table, rows); AT(Table, width);
     AT(Table, hold); AT(Table, target);
-    SIZE(Bond); AT(Bond, force_port); AT(Bond, velocity_port); AT(Bond, force_out);
+    SIZE(Bond); AT(Bond, force_port); AT(Bond, velocity_port); AT(Bond, applied_port);
+    AT(Bond, force_out);
     AT(Bond, velocity_out); AT(Bond, force_held); AT(Bond, velocity_held); AT(Bond, n);
     SIZE(Loop); AT(Loop, fmus); AT(Loop, ports); AT(Loop, schedule); AT(Loop, schedule_length);
     AT(Loop, joints); AT(Loop, tables); AT(Loop, table_count); AT(Loop, bonds);
