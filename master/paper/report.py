@@ -35,9 +35,8 @@ from matplotlib.ticker import MaxNLocator  # noqa: E402
 from master.errors import EXIT_OK  # noqa: E402
 from master.fmu import build, declaration  # noqa: E402
 from master.paper import analysis, topology  # noqa: E402
-from master.paper.anatomy import joint_label  # noqa: E402
 from master.paper.analysis import AnalysisError, Run  # noqa: E402
-from master.paper.demonstration import SYNERGY_FILE  # noqa: E402
+from master.paper.demonstration import DEFAULT_MODEL, SYNERGY_FILE  # noqa: E402
 from master.paper.synergies import Synergies  # noqa: E402
 
 if TYPE_CHECKING:
@@ -77,6 +76,14 @@ def effort_cases(runs: list[Run]) -> dict[tuple[bool, bool], Run]:
     """The latent-control runs of Fig. 10 that are present, by (exoskeleton, process)."""
     cases = {key: pick(runs, "latent", *key) for key in EFFORT_CASES}
     return {key: run for key, run in cases.items() if run is not None}
+
+
+def joint_labels(names: list[str]) -> list[str]:
+    """``GH_z`` -> ``GH_z (glenohumeral, humeral elevation)``, as the human's model.yaml names its
+    joints; a name it does not list stays as it is."""
+    joints = declaration.load(build.SOURCES / "human" / "model.yaml").element_lists.get("joint", [])
+    labels = {e.name: e.label for e in joints}
+    return [labels.get(name, name) for name in names]
 
 
 def muscle_names(count: int) -> list[str]:
@@ -254,6 +261,7 @@ def figure_joints(controllers: dict[str, Run], joints: list[str], path: Path,
     reference = next(iter(controllers.values()))
     demo_time, demo = analysis.table(analysis.demonstration_file(reference), "q_demo")
     windows = analysis.drilling_windows(reference) if reference.process else []
+    labels = joint_labels(joints)
     fig, axes = plt.subplots(3, 4, figsize=(15, 8.5), sharex=True)
     fig.subplots_adjust(left=0.05, right=0.99, top=0.86, bottom=0.07, hspace=0.3, wspace=0.25)
     for j, ax in enumerate(axes.flat):
@@ -262,7 +270,7 @@ def figure_joints(controllers: dict[str, Run], joints: list[str], path: Path,
         for (controller, run), colour in zip(controllers.items(), ("C0", "C1")):
             ax.plot(run.time, np.degrees(run.vector("human.q_H")[:, j]), color=colour,
                     linewidth=1, label=f"q_H,{controller[0].upper()} ({controller}-space control)")
-        ax.set_title(joint_label(joints[j]), fontsize=10)
+        ax.set_title(labels[j], fontsize=9)
         ax.set_ylabel("angle [deg]", fontsize=8)
         ax.grid(True, alpha=0.3)
         ax.yaxis.set_major_locator(FEW_TICKS())   # fewer ticks: most of the figure's time
@@ -468,6 +476,7 @@ def figure_stiffness_paper(runs: list[Run], path: Path) -> Path:
     """Fig. 6 as the paper plots it: y of H_c (the prescribed hand) and of E_c over time."""
     runs = sorted(runs, key=lambda r: analysis.stiffness(r)[0])
     fig, ax = plt.subplots(figsize=(9, 5))
+    fig.subplots_adjust(left=0.1, right=0.97, top=0.92, bottom=0.11)
     hand = runs[0].vector("coupling.hand_pose")[:, 1]
     ax.plot(runs[0].time, hand, color="k", linewidth=2, label="y of H_c (hand)")
     for run in runs:
@@ -477,7 +486,6 @@ def figure_stiffness_paper(runs: list[Run], path: Path) -> Path:
     ax.set(xlabel="time [s]", ylabel="y [m] (world)", title="Fig. 6: hand H_c and handle E_c along y")
     ax.legend(fontsize=7)
     ax.grid(True, alpha=0.3)
-    fig.tight_layout()
     return _save(fig, path)
 
 
@@ -497,6 +505,7 @@ def figure_rhythm(run: Run, path: Path) -> Path:
     H_demo, S_demo = upward_rotation(model, demo, demo[0])
     H_run, S_run = upward_rotation(model, run.vector("human.q_H"), demo[0])
     fig, ax = plt.subplots(figsize=(6.5, 5))
+    fig.subplots_adjust(left=0.12, right=0.97, top=0.93, bottom=0.11)
     ax.plot(np.degrees(H_demo), np.degrees(S_demo), ".", markersize=3, label="demonstration")
     ax.plot(np.degrees(H_run), np.degrees(S_run), ".", markersize=2, alpha=0.5, label=run.name)
     ax.plot(np.degrees(H_demo), np.degrees(predicted), "k.", markersize=1,
@@ -505,7 +514,6 @@ def figure_rhythm(run: Run, path: Path) -> Path:
            title="Scapulohumeral rhythm")
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
-    fig.tight_layout()
     return _save(fig, path)
 
 

@@ -3,22 +3,19 @@
 A variable is named as the result's columns are: ``human.q_H[8]`` (one element), ``human.q_H`` (a
 whole vector), or a wildcard pattern (``coupling.F_*``, ``human.u[1?]``, ``*.energy``) matched
 against variables and columns. Names, units and descriptions come from the modelDescription of the
-FMUs the run used (their paths are in the result's sidecar); the human's joint and muscle elements
-are named after its model's joints (with their anatomical meaning) and muscles. One panel per unit,
-sharing the time axis.
+FMUs the run used (their paths are in the result's sidecar), which also say which joint or muscle
+an element of the human's vectors is. One panel per unit, sharing the time axis.
 """
 
 from __future__ import annotations
 
 import argparse
 import re
-import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
 from pathlib import Path
 
 from master.cosim import results
 from master.errors import EXIT_OK, UsageError
-from master.paper.anatomy import JOINTS, joint_label
 
 ELEMENT = re.compile(r"^(?P<base>[^\[]+)\[(?P<index>[0-9,]+)\]$")
 MASTER_UNITS = {"master.step": "s", "master.iterations": "1", "master.energy_residual": "J"}
@@ -73,7 +70,6 @@ def select(columns: list[str], patterns: list[str]) -> list[str]:
 def curves(result: results.Result, columns: list[str]) -> list[Curve]:
     """Labels and units of the columns, from the FMUs of the run."""
     interfaces = _interfaces(result)
-    muscles = _muscle_names(result)
     out = []
     for column in columns:
         base = base_name(column)
@@ -84,21 +80,18 @@ def curves(result: results.Result, columns: list[str]) -> list[Curve]:
         variable = interfaces.get(fmu, {}).get(name)
         unit = (variable.unit or "1") if variable is not None else "?"
         description = variable.description if variable is not None else ""
-        out.append(Curve(column, _label(column, fmu, variable, muscles), unit, description))
+        out.append(Curve(column, _label(column, fmu, variable), unit, description))
     return out
 
 
-def _label(column: str, fmu: str, variable, muscles: list[str]) -> str:
-    """The column's name, with the joint or muscle an element of the human's vectors stands for."""
-    match = ELEMENT.match(column)
-    if variable is None or match is None or fmu != "human" or len(variable.shape) != 1:
+def _label(column: str, fmu: str, variable) -> str:
+    """The column's name, with what its element is (a joint, a muscle) where the FMU says so."""
+    if variable is None or not variable.element_descriptions:
         return column
-    i = int(match["index"]) - 1
-    if variable.size == len(muscles):
-        return f"{column} {muscles[i]}"
-    if "joint" in variable.description and variable.size == 12:
-        return f"{column} {joint_label(JOINTS[i])}"
-    return column
+    element = column[len(fmu) + 1:]
+    names = variable.element_names()
+    return f"{column} {variable.element_descriptions[names.index(element)]}" \
+        if element in names else column
 
 
 def _interfaces(result: results.Result) -> dict[str, dict]:
@@ -111,17 +104,6 @@ def _interfaces(result: results.Result) -> dict[str, dict]:
         if path.is_file():
             found[fmu] = interface.read(path).variables
     return found
-
-
-def _muscle_names(result: results.Result) -> list[str]:
-    """The human model's muscle elements (its tendons), in the FMU's order; [] without a human."""
-    from master.view.scene import model_xml
-
-    text = model_xml(result, "human")
-    if text is None:
-        return []
-    tendons = ElementTree.fromstring(text).find("tendon")
-    return [] if tendons is None else [t.get("name") for t in tendons.findall("spatial")]
 
 
 # ---- the figure -------------------------------------------------------------------------------------

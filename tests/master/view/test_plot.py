@@ -28,7 +28,7 @@ def test_labels_and_units_come_from_the_fmus(drilling):
     curves = {c.column: c for c in plot.curves(drilling, ["human.q_H[8]", "human.u[11]",
                                                           "coupling.energy", "master.step"])}
     assert curves["human.q_H[8]"].unit == "rad"
-    assert curves["human.q_H[8]"].label == "human.q_H[8] GH_z (humeral elevation)"
+    assert curves["human.q_H[8]"].label == "human.q_H[8] GH_z (glenohumeral, humeral elevation)"
     assert curves["human.u[11]"].label == "human.u[11] delt_ant"
     assert curves["coupling.energy"].unit == "J"
     assert curves["master.step"].unit == "s"
