@@ -60,6 +60,11 @@ def main(argv: list[str] | None = None) -> int:
         "study", help="run all studies of the paper's evaluation and write their report")
     study.add_arguments(study_parser)
 
+    sweep_parser = commands.add_parser(
+        "sweep", help="run a parameter sweep on a local or remote Dask cluster")
+    from master.sweep import runner as sweep_runner
+    sweep_runner.add_arguments(sweep_parser)
+
     report_parser = commands.add_parser("report", help="figures and summary from result files")
     report_parser.add_argument("results", type=Path, nargs="+", help="result files (.csv or .parquet)")
     report_parser.add_argument("--out", type=Path, default=None,
@@ -74,6 +79,8 @@ def main(argv: list[str] | None = None) -> int:
         return identify.identify_command(args)
     if args.command == "study":
         return study.study_command(args)
+    if args.command == "sweep":
+        return sweep_runner.sweep_command(args)
     if args.command == "report":
         from master.paper import report  # matplotlib and MuJoCo: only when the command runs
         return report.report_command(args)

@@ -373,11 +373,17 @@ class System:
     joint: Joint | None = None    # monolithic: the jointly integrated pair
 
 
-def bind(scenario: Scenario) -> System:
-    """Load the FMU interfaces of a scenario (building FMUs on demand) and check it against them."""
+def bind(scenario: Scenario, known: dict[Path, Interface] | None = None) -> System:
+    """Load the FMU interfaces of a scenario (building FMUs on demand) and check it against them.
+
+    ======  ======================================================================================
+    known   interfaces already read, by FMU file: used instead of reading the file again, and
+            added to (for many runs of unchanging FMU files, as a sweep's worker makes)
+    ======  ======================================================================================
+    """
     where = scenario.source or Path("scenario")
-    binder = _Binder(scenario, where, {n: _interface(n, s, where) for n, s in scenario.fmus.items()})
-    return binder.system()
+    interfaces = {n: _interface(n, s, where, known) for n, s in scenario.fmus.items()}
+    return _Binder(scenario, where, interfaces).system()
 
 
 def fmu_file(spec: str) -> Path:
@@ -408,9 +414,14 @@ def fmu_file(spec: str) -> Path:
         raise ScenarioError(f"building {spec} failed: {first}") from None
 
 
-def _interface(name: str, spec: str, where: Path) -> Interface:
+def _interface(name: str, spec: str, where: Path, known: dict[Path, Interface] | None) -> Interface:
     try:
-        return interface.read(fmu_file(spec))
+        path = fmu_file(spec)
+        if known is None:
+            return interface.read(path)
+        if path not in known:
+            known[path] = interface.read(path)
+        return known[path]
     except (ScenarioError, interface.InterfaceError) as error:
         raise ScenarioError(f"{where}: fmus.{name}: {error}") from None
 

@@ -75,14 +75,19 @@ class Run:
 
 def load_run(path: Path | str) -> Run:
     """Load a result file and recognise what kind of run it was."""
-    result = results.load(path)
+    return recognise(Path(path).stem, results.load(path))
+
+
+def recognise(name: str, result: results.Result) -> Run:
+    """What kind of run a result is; its ``scenario`` is the resolved scenario as a dict (as a result
+    file stores it)."""
     scenario = result.scenario or {}
     fmus = scenario.get("fmus") or {}
     human = (scenario.get("parameters") or {}).get("human", {})
     frame = result.frame
     process_columns = [c for c in frame.columns if c.startswith("process.F_Ee[")]
     process = bool(process_columns) and bool(np.any(frame[process_columns].to_numpy() != 0))
-    return Run(name=Path(path).stem, result=result,
+    return Run(name=name, result=result,
                controller=human.get("mode") if "human" in fmus else None,
                exoskeleton="exoskeleton" in fmus, process=process)
 

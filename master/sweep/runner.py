@@ -1,0 +1,331 @@
+"""``exocosim sweep``: a sweep file's samples run on a Dask cluster, their rows streamed to disk.
+
+The client plans the sweep (every sample's scenario resolved and checked, its hash taken, the files
+it needs collected), sends the files to the workers once, keeps a few samples per worker thread in
+flight and writes each finished row as it arrives (master/sweep/store.py), so that its memory does
+not grow with the number of samples. Without ``--scheduler`` it starts a ``LocalCluster`` of one
+single-threaded worker process per core. A sample whose worker dies (a crash, a kill) is given to
+another worker once; if that one dies too, the sample is recorded as failed. Ctrl-C keeps every
+finished row; ``--resume`` skips the samples already completed (by scenario hash and repeat).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import hashlib
+import json
+import logging
+import os
+import platform
+import socket
+import sys
+import time
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import master
+from master.cosim import scenario as scenarios
+from master.errors import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, ExocosimError, UsageError
+from master.sweep import design, metrics, spec, store, worker
+from master.sweep.files import Files
+
+SWEEP_JSON = "sweep.json"
+RESULTS = "results"
+PACKAGES = ("exocosim", "fmpy", "mujoco", "numpy", "scipy", "pandas", "pyarrow", "dask",
+            "distributed", "SALib")
+IN_FLIGHT_PER_THREAD = 2   # samples queued per worker thread: enough to hide the scheduling latency
+
+
+@dataclass
+class Plan:
+    """A checked sweep: its samples, their hashes, the files they need and the table's columns."""
+
+    sweep: spec.Sweep
+    base: dict                  # the base scenario (with the sweep's fixed changes), as a dict
+    points: list[design.Point]
+    hashes: list[str]
+    files: Files
+    factor_kinds: dict[str, str]
+    metric_sizes: dict[str, int]
+
+    def data(self, point: design.Point) -> dict:
+        """The portable scenario of one sample."""
+        return _sample_scenario(self.sweep, self.base, self.files, point)
+
+
+def plan(path: Path) -> Plan:
+    """Read and check a sweep file and every sample's scenario; builds FMUs that are missing."""
+    sweep = spec.load(path)
+    base = _load(sweep, design.overrides(sweep, {}, {}), "the base scenario")
+    sizes = metrics.check(sweep, master.bind(base))
+    base_dict = base.model_dump(mode="json", by_alias=True)
+    points = design.points(sweep)
+    files = Files()
+    hashes = [scenario_hash(_sample_scenario(sweep, base_dict, files, p)) for p in points]
+    kinds = {name: store.factor_kind([p.values[name] for p in points])
+             for name in sweep.all_factors()}
+    return Plan(sweep, base_dict, points, hashes, files, kinds, sizes)
+
+
+def _sample_scenario(sweep: spec.Sweep, base: dict, files: Files, point: design.Point) -> dict:
+    values = ", ".join(f"{k}={v}" for k, v in point.values.items())
+    loaded = _load(sweep, design.overrides(sweep, base, point.values), f"sample {point.index} "
+                                                                        f"({values})")
+    return files.portable(loaded)
+
+
+def _load(sweep: spec.Sweep, overrides: list[str], what: str) -> scenarios.Scenario:
+    try:
+        return master.load_scenario(sweep.scenario, overrides)
+    except scenarios.ScenarioError as error:
+        raise spec.SweepError(f"{sweep.source}: {what}: {error}") from None
+
+
+def scenario_hash(data: dict) -> str:
+    """A hash of a resolved scenario, the same on every machine (files count by their content)."""
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+
+
+# ---- running ----------------------------------------------------------------------------------
+
+@dataclass
+class Outcome:
+    """How a sweep ended."""
+
+    total: int
+    skipped: int = 0
+    done: int = 0
+    failed: int = 0
+    interrupted: bool = False
+    elapsed: float = 0.0
+    scheduler: str = ""
+    dashboard: str | None = None
+    workers: int = 0
+    local_cluster: bool = True
+
+    @property
+    def exit_code(self) -> int:
+        if self.interrupted:
+            return EXIT_INTERRUPTED
+        return EXIT_FAILURE if self.failed else EXIT_OK
+
+
+def run(the_plan: Plan, out_dir: Path, workers: int | None = None, scheduler: str | None = None,
+        resume: bool = False, progress: bool = True) -> Outcome:
+    """Run a planned sweep and write its outputs (samples.parquet, sweep.json) into ``out_dir``.
+
+    ==========  ==============================================================================
+    the_plan    from :func:`plan`
+    out_dir     the output folder (created)
+    workers     worker processes of the local cluster (default: one per core)
+    scheduler   the address of an existing Dask scheduler (``tcp://host:port``) instead
+    resume      keep the completed samples of an earlier run into ``out_dir``
+    progress    show a progress bar (on a terminal)
+    ==========  ==============================================================================
+    """
+    table = store.Store(out_dir, store.schema(the_plan.factor_kinds, the_plan.metric_sizes))
+    completed = table.start(resume)
+    todo = [p for p, h in zip(the_plan.points, the_plan.hashes) if (h, p.repeat) not in completed]
+    outcome = Outcome(total=len(the_plan.points), skipped=len(the_plan.points) - len(todo))
+    started = time.perf_counter()
+    client, cluster = _connect(workers, scheduler)
+    try:
+        outcome.scheduler = client.scheduler.address
+        outcome.dashboard = client.dashboard_link
+        outcome.workers = len(client.nthreads())
+        outcome.local_cluster = cluster is not None
+        print(f"exocosim sweep: {len(todo)} samples ({outcome.skipped} done before) on "
+              f"{outcome.workers} workers of {outcome.scheduler}; dashboard: {outcome.dashboard}",
+              file=sys.stderr)
+        bar = _Bar(len(todo)) if progress and sys.stderr.isatty() else None
+        _stream(the_plan, client, todo, table, outcome, bar, out_dir)
+    finally:
+        outcome.elapsed = time.perf_counter() - started
+        table.close()
+        _write_json(the_plan, out_dir, outcome)
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return outcome
+
+
+def _connect(workers: int | None, scheduler: str | None):
+    """A client of the given scheduler, or of a new local cluster (returned too, to close it)."""
+    import dask
+    from distributed import Client, LocalCluster
+
+    if not logging.getLogger().isEnabledFor(logging.DEBUG):  # -v shows Dask's own messages
+        logging.getLogger("distributed").setLevel(logging.ERROR)
+    if scheduler:
+        try:
+            return Client(scheduler, timeout="10s"), None
+        except (OSError, TimeoutError) as error:
+            raise UsageError(f"cannot reach the Dask scheduler at {scheduler}: {error}") from None
+    # A sample whose worker dies is retried once on another worker, then recorded as failed.
+    dask.config.set({"distributed.scheduler.allowed-failures": 1})
+    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                           processes=True, dashboard_address=":0", silence_logs=logging.ERROR)
+    return Client(cluster), cluster
+
+
+def _stream(the_plan: Plan, client, todo: list[design.Point], table: store.Store,
+            outcome: Outcome, bar: "_Bar | None", out_dir: Path) -> None:
+    """Submit the samples a few per worker thread at a time; store each row as it arrives."""
+    from distributed import as_completed
+
+    sweep = the_plan.sweep
+    files = client.scatter(the_plan.files, broadcast=True)
+    queue = iter(todo)
+    running: dict[Any, design.Point] = {}
+    finished = as_completed()
+
+    def submit() -> bool:
+        point = next(queue, None)
+        if point is None:
+            return False
+        digest = the_plan.hashes[point.index]
+        future = client.submit(worker.run_sample, files, the_plan.data(point), sweep.metrics,
+                               sweep.save_results, key=f"sample-{point.index}-{digest}", pure=False)
+        running[future] = point
+        finished.add(future)
+        return True
+
+    def window() -> int:
+        return IN_FLIGHT_PER_THREAD * max(sum(client.nthreads().values()), 1)
+
+    while len(running) < window() and submit():
+        pass
+    try:
+        for future in finished:
+            point = running.pop(future)
+            row = _row(the_plan, point, future, out_dir)
+            future.release()
+            table.add(row)
+            outcome.done += 1
+            outcome.failed += row["status"] != "ok"
+            if bar:
+                bar.show(outcome.done, outcome.failed, len(running))
+            while len(running) < window() and submit():
+                pass
+    except KeyboardInterrupt:
+        outcome.interrupted = True
+        client.cancel(list(running))
+    finally:
+        if bar:
+            bar.close()
+
+
+def _row(the_plan: Plan, point: design.Point, future, out_dir: Path) -> dict:
+    """The stored row of a finished sample: its factors and hash, and what its worker returned."""
+    from distributed import KilledWorker
+
+    row = {"sample": point.index, "repeat": point.repeat,
+           "scenario_hash": the_plan.hashes[point.index],
+           **{n: store.cell(the_plan.factor_kinds[n], v) for n, v in point.values.items()}}
+    if future.status == "error":
+        error = future.exception()
+        message = "its worker died twice running it (a crash or a kill; it was retried once)" \
+            if isinstance(error, KilledWorker) else f"{type(error).__name__}: {error}"
+        row.update(status="failed", message=message.splitlines()[0])
+        return row
+    returned = future.result()
+    result = returned.pop("result", None)
+    if result is not None:
+        path = out_dir / RESULTS / f"sample-{point.index:05d}.parquet"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(result)
+    row.update(returned)
+    return row
+
+
+def _write_json(the_plan: Plan, out_dir: Path, outcome: Outcome) -> None:
+    sweep = the_plan.sweep
+    versions = {"python": platform.python_version()}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    record = {
+        "status": "interrupted" if outcome.interrupted else "completed",
+        "finished": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "sweep_file": str(sweep.source),
+        "sweep": sweep.model_dump(mode="json"),
+        "sweep_text": sweep.source.read_text() if sweep.source else None,
+        "samples": {"total": outcome.total, "skipped": outcome.skipped, "run": outcome.done,
+                    "failed": outcome.failed},
+        "elapsed": outcome.elapsed,
+        "scheduler": {"address": outcome.scheduler, "dashboard": outcome.dashboard,
+                      "workers": outcome.workers, "local_cluster": outcome.local_cluster},
+        "machine": {"host": socket.gethostname(), "platform": platform.platform(),
+                    "cpus": os.cpu_count()},
+        "files_bytes": the_plan.files.size,
+        "versions": versions,
+    }
+    (out_dir / SWEEP_JSON).write_text(json.dumps(record, indent=2, allow_nan=False) + "\n")
+
+
+class _Bar:
+    """A one-line progress bar on stderr: done, failed, running, ETA."""
+
+    def __init__(self, total: int, width: int = 30):
+        self.total, self.width, self.began = total, width, time.perf_counter()
+
+    def show(self, done: int, failed: int, running: int) -> None:
+        fraction = done / self.total if self.total else 1.0
+        filled = int(round(fraction * self.width))
+        elapsed = time.perf_counter() - self.began
+        eta = elapsed / done * (self.total - done) if done else float("nan")
+        eta_text = str(datetime.timedelta(seconds=round(eta))) if done else "?"
+        sys.stderr.write(f"\r[{'#' * filled}{'.' * (self.width - filled)}] {done}/{self.total} done, "
+                         f"{failed} failed, {running} running, ETA {eta_text} ")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        sys.stderr.write("\n")
+
+
+# ---- the command ------------------------------------------------------------------------------
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``exocosim sweep``."""
+    parser.add_argument("file", type=Path, help="the sweep file (YAML)")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="output folder (default: results/sweeps/FILE_NAME/)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="worker processes of the local cluster (default: one per core)")
+    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                        help="run on an existing Dask cluster instead of a local one")
+    parser.add_argument("--resume", action="store_true",
+                        help="skip the samples already completed in the output folder")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def sweep_command(args: argparse.Namespace) -> int:
+    """Run ``exocosim sweep``; returns the exit code."""
+    from master.sweep import figures, sensitivity
+
+    out_dir = args.out if args.out is not None else Path("results") / "sweeps" / args.file.stem
+    try:
+        if args.workers is not None and args.workers < 1:
+            raise UsageError(f"--workers {args.workers}: at least one worker")
+        the_plan = plan(args.file)
+        outcome = run(the_plan, out_dir, args.workers, args.scheduler, args.resume, not args.quiet)
+    except ExocosimError as error:
+        print(f"exocosim sweep: {error}", file=sys.stderr)
+        return error.exit_code
+    samples = out_dir / store.SAMPLES
+    print(f"{outcome.done} samples run ({outcome.failed} failed, {outcome.skipped} done before) in "
+          f"{outcome.elapsed:.3g} s; samples: {samples}")
+    if outcome.interrupted:
+        print("exocosim sweep: interrupted; finished samples kept (continue with --resume)",
+              file=sys.stderr)
+        return outcome.exit_code
+    written = sensitivity.write(the_plan.sweep, samples, out_dir) + \
+        figures.write(the_plan.sweep, samples, out_dir)
+    if written:
+        print(f"figures and tables: {', '.join(p.name for p in written)} in {out_dir}")
+    return outcome.exit_code

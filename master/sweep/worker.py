@@ -1,0 +1,84 @@
+"""What runs on a Dask worker: one sample, from its portable scenario to its metrics.
+
+A worker receives the sweep's files once (a scattered :class:`master.sweep.files.Files`) and writes
+them into its local folder the first time a sample needs them; later samples on the same worker find
+them there, with their FMUs' interfaces already read. Every failure of a sample (a scenario its FMUs reject, a failing or diverging run, a
+metric that cannot be taken) comes back as its row with status ``failed`` and a one-line message,
+so that one sample never stops the sweep.
+"""
+
+from __future__ import annotations
+
+import io
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import master
+from master.cosim import scenario as scenarios
+from master.fmu.interface import Interface
+from master.errors import ExocosimError
+from master.sweep import files as shipped
+from master.sweep import metrics as measures
+
+_written: set[str] = set()   # keys of the folders this worker process has written
+_interfaces: dict[Path, Interface] = {}   # their FMUs' interfaces, read once
+_root: Path | None = None
+
+
+def run_sample(files: shipped.Files, data: dict, metrics: list, keep_result: bool = False
+               ) -> dict[str, Any]:
+    """Run one sample; returns its row (status, message, metrics, times, worker).
+
+    ===========  ===========================================================================
+    files        the sweep's files (FMUs and tables) by key
+    data         the sample's resolved scenario, naming files by key (``Files.portable``)
+    metrics      the sweep's metric specifications
+    keep_result  also return the full result table as Parquet bytes (``result``)
+    ===========  ===========================================================================
+    """
+    began = time.perf_counter()
+    row: dict[str, Any] = {"status": "failed", "message": "", "worker": _worker_address()}
+    try:
+        root = _local_root()
+        shipped.materialize(files, root, _written)
+        scenario = scenarios.Scenario.model_validate(shipped.localized(data, root))
+        result = master.simulate(scenarios.bind(scenario, _interfaces))
+        row["wall_time"] = result.statistics.get("wall_time")
+        if result.completed:
+            row.update(measures.measure(metrics, result))
+            row["status"] = "ok"
+        else:
+            row["message"] = result.message
+        if keep_result:
+            buffer = io.BytesIO()
+            result.frame.to_parquet(buffer, index=False)
+            row["result"] = buffer.getvalue()
+    except (ExocosimError, measures.MetricError) as error:
+        row["message"] = str(error)
+    except Exception as error:  # noqa: BLE001 - one sample's failure must not end the sweep
+        row["message"] = f"{type(error).__name__}: {error}".splitlines()[0]
+    row["sample_time"] = time.perf_counter() - began
+    return row
+
+
+def _local_root() -> Path:
+    """This worker's folder for the sweep's files: in its Dask local directory, else a temporary one."""
+    global _root
+    if _root is None:
+        try:
+            from distributed import get_worker
+            base = Path(get_worker().local_directory)
+        except ValueError:  # not on a Dask worker (called directly)
+            base = Path(tempfile.mkdtemp(prefix="exocosim-sweep-"))
+        _root = base / "exocosim-sweep"
+    return _root
+
+
+def _worker_address() -> str:
+    try:
+        from distributed import get_worker
+        return get_worker().address
+    except ValueError:
+        return "local"
