@@ -64,6 +64,11 @@ class Files:
         return data
 
     @property
+    def key(self) -> str:
+        """A name for all of the files together."""
+        return hashlib.sha256(" ".join(sorted(self.folders)).encode()).hexdigest()[:16]
+
+    @property
     def size(self) -> int:
         """Total bytes."""
         return sum(len(b) for members in self.folders.values() for b in members.values())

@@ -36,7 +36,9 @@ SWEEP_JSON = "sweep.json"
 RESULTS = "results"
 PACKAGES = ("exocosim", "fmpy", "mujoco", "numpy", "scipy", "pandas", "pyarrow", "dask",
             "distributed", "SALib")
-IN_FLIGHT_PER_THREAD = 2   # samples queued per worker thread: enough to hide the scheduling latency
+# Samples in flight per worker thread. One: a worker then holds only the sample it runs, so that
+# when it dies no other sample is charged with its death (Dask fails a task after two deaths).
+IN_FLIGHT_PER_THREAD = 1
 
 
 @dataclass
@@ -53,28 +55,52 @@ class Plan:
 
     def data(self, point: design.Point) -> dict:
         """The portable scenario of one sample."""
-        return _sample_scenario(self.sweep, self.base, self.files, point)
+        return self.files.portable(_sample_scenario(self.sweep, self.base, point))
 
 
 def plan(path: Path) -> Plan:
-    """Read and check a sweep file and every sample's scenario; builds FMUs that are missing."""
+    """Read and check a sweep file and every sample's scenario; builds FMUs that are missing.
+
+    Each sample's scenario is loaded and checked; it is also bound to its FMUs (its values checked
+    against their variables) when it is the first to hold a value of a listed factor, so that a
+    value no FMU takes is a usage error before the sweep starts, not a failure of each sample.
+    """
     sweep = spec.load(path)
     base = _load(sweep, design.overrides(sweep, {}, {}), "the base scenario")
-    sizes = metrics.check(sweep, master.bind(base))
+    known: dict = {}
+    sizes = metrics.check(sweep, scenarios.bind(base, known))
     base_dict = base.model_dump(mode="json", by_alias=True)
     points = design.points(sweep)
     files = Files()
-    hashes = [scenario_hash(_sample_scenario(sweep, base_dict, files, p)) for p in points]
+    listed = set(sweep.all_factors()) - set(sweep.sample.factors if sweep.sample else ())
+    seen: set[tuple[str, str]] = set()
+    hashes = []
+    for point in points:
+        loaded = _sample_scenario(sweep, base_dict, point)
+        new = {(n, json.dumps(v)) for n, v in point.values.items() if n in listed} - seen
+        if new:
+            seen |= new
+            _bind(sweep, loaded, point, known)
+        hashes.append(scenario_hash(files.portable(loaded)))
     kinds = {name: store.factor_kind([p.values[name] for p in points])
              for name in sweep.all_factors()}
     return Plan(sweep, base_dict, points, hashes, files, kinds, sizes)
 
 
-def _sample_scenario(sweep: spec.Sweep, base: dict, files: Files, point: design.Point) -> dict:
+def _sample_scenario(sweep: spec.Sweep, base: dict, point: design.Point) -> scenarios.Scenario:
+    return _load(sweep, design.overrides(sweep, base, point.values), _sample_name(point))
+
+
+def _sample_name(point: design.Point) -> str:
     values = ", ".join(f"{k}={v}" for k, v in point.values.items())
-    loaded = _load(sweep, design.overrides(sweep, base, point.values), f"sample {point.index} "
-                                                                        f"({values})")
-    return files.portable(loaded)
+    return f"sample {point.index} ({values})"
+
+
+def _bind(sweep: spec.Sweep, loaded: scenarios.Scenario, point: design.Point, known: dict) -> None:
+    try:
+        scenarios.bind(loaded, known)
+    except scenarios.ScenarioError as error:
+        raise spec.SweepError(f"{sweep.source}: {_sample_name(point)}: {error}") from None
 
 
 def _load(sweep: spec.Sweep, overrides: list[str], what: str) -> scenarios.Scenario:
@@ -177,7 +203,9 @@ def _stream(the_plan: Plan, client, todo: list[design.Point], table: store.Store
     from distributed import as_completed
 
     sweep = the_plan.sweep
-    files = client.scatter(the_plan.files, broadcast=True)
+    # The files are a task's result rather than scattered data: the scheduler keeps them in the
+    # task and computes them again if every worker holding them dies.
+    files = client.submit(_files, the_plan.files, key=f"files-{the_plan.files.key}", pure=False)
     queue = iter(todo)
     running: dict[Any, design.Point] = {}
     finished = as_completed()
@@ -218,6 +246,10 @@ def _stream(the_plan: Plan, client, todo: list[design.Point], table: store.Store
             bar.close()
 
 
+def _files(files: Files) -> Files:
+    return files
+
+
 def _row(the_plan: Plan, point: design.Point, future, out_dir: Path) -> dict:
     """The stored row of a finished sample: its factors and hash, and what its worker returned."""
     from distributed import KilledWorker
@@ -225,6 +257,9 @@ def _row(the_plan: Plan, point: design.Point, future, out_dir: Path) -> dict:
     row = {"sample": point.index, "repeat": point.repeat,
            "scenario_hash": the_plan.hashes[point.index],
            **{n: store.cell(the_plan.factor_kinds[n], v) for n, v in point.values.items()}}
+    if future.cancelled():
+        row.update(status="failed", message="cancelled by the scheduler")
+        return row
     if future.status == "error":
         error = future.exception()
         message = "its worker died twice running it (a crash or a kill; it was retried once)" \
@@ -317,6 +352,9 @@ def sweep_command(args: argparse.Namespace) -> int:
     except ExocosimError as error:
         print(f"exocosim sweep: {error}", file=sys.stderr)
         return error.exit_code
+    except KeyboardInterrupt:  # before any sample ran
+        print("exocosim sweep: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     samples = out_dir / store.SAMPLES
     print(f"{outcome.done} samples run ({outcome.failed} failed, {outcome.skipped} done before) in "
           f"{outcome.elapsed:.3g} s; samples: {samples}")
