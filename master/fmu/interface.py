@@ -7,6 +7,7 @@ modelDescription.xml with FMPy and groups its scalars accordingly.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import re
 from dataclasses import dataclass, field
@@ -78,7 +79,12 @@ class Interface:
         md = self.model_description
         return {"path": str(self.path), "model_name": md.modelName, "guid": md.guid,
                 "version": md.version, "generation_tool": md.generationTool,
-                "sha256": hashlib.sha256(self.path.read_bytes()).hexdigest()}
+                "sha256": self.sha256}
+
+    @functools.cached_property
+    def sha256(self) -> str:
+        """The FMU file's SHA-256, taken once: an interface describes the file as it was read."""
+        return hashlib.sha256(self.path.read_bytes()).hexdigest()
 
 
 def read(path: Path) -> Interface:

@@ -16,11 +16,13 @@ import datetime
 import hashlib
 import json
 import logging
+import math
 import os
 import platform
 import socket
 import sys
 import time
+import warnings
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -127,6 +129,7 @@ class Outcome:
     failed: int = 0
     interrupted: bool = False
     elapsed: float = 0.0
+    run_time: float = 0.0       # s, from the first submission to the last row
     scheduler: str = ""
     dashboard: str | None = None
     workers: int = 0
@@ -205,30 +208,44 @@ def _stream(the_plan: Plan, client, todo: list[design.Point], table: store.Store
     sweep = the_plan.sweep
     # The files are a task's result rather than scattered data: the scheduler keeps them in the
     # task and computes them again if every worker holding them dies.
-    files = client.submit(_files, the_plan.files, key=f"files-{the_plan.files.key}", pure=False)
-    queue = iter(todo)
+    with warnings.catch_warnings():  # the files are large on purpose, and sent only once
+        warnings.filterwarnings("ignore", message="Sending large graph")
+        files = client.submit(_files, the_plan.files, key=f"files-{the_plan.files.key}", pure=False)
+    upcoming = ((point, the_plan.data(point)) for point in todo)
+    ahead = next(upcoming, None)   # the next sample, prepared while the others run
     running: dict[Any, design.Point] = {}
     finished = as_completed()
 
     def submit() -> bool:
-        point = next(queue, None)
-        if point is None:
+        nonlocal ahead
+        if ahead is None:
             return False
+        point, data = ahead
         digest = the_plan.hashes[point.index]
-        future = client.submit(worker.run_sample, files, the_plan.data(point), sweep.metrics,
-                               sweep.save_results, key=f"sample-{point.index}-{digest}", pure=False)
+        future = client.submit(worker.run_sample, files, data, sweep.metrics, sweep.save_results,
+                               key=f"sample-{point.index}-{digest}", pure=False)
         running[future] = point
         finished.add(future)
+        ahead = next(upcoming, None)
         return True
 
-    def window() -> int:
-        return IN_FLIGHT_PER_THREAD * max(sum(client.nthreads().values()), 1)
+    threads = {"count": 1, "asked": -math.inf}
 
+    def window() -> int:
+        """Samples to keep in flight; the cluster's threads are asked again every few seconds
+        (workers may join or leave), not at every sample (each asking is a round trip)."""
+        if time.monotonic() - threads["asked"] > 2.0:
+            threads.update(count=max(sum(client.nthreads().values()), 1), asked=time.monotonic())
+        return IN_FLIGHT_PER_THREAD * threads["count"]
+
+    began = time.perf_counter()
     while len(running) < window() and submit():
         pass
     try:
         for future in finished:
             point = running.pop(future)
+            while len(running) < window() and submit():  # the worker's next sample first
+                pass
             row = _row(the_plan, point, future, out_dir)
             future.release()
             table.add(row)
@@ -236,12 +253,11 @@ def _stream(the_plan: Plan, client, todo: list[design.Point], table: store.Store
             outcome.failed += row["status"] != "ok"
             if bar:
                 bar.show(outcome.done, outcome.failed, len(running))
-            while len(running) < window() and submit():
-                pass
     except KeyboardInterrupt:
         outcome.interrupted = True
         client.cancel(list(running))
     finally:
+        outcome.run_time = time.perf_counter() - began
         if bar:
             bar.close()
 
@@ -293,6 +309,7 @@ def _write_json(the_plan: Plan, out_dir: Path, outcome: Outcome) -> None:
         "samples": {"total": outcome.total, "skipped": outcome.skipped, "run": outcome.done,
                     "failed": outcome.failed},
         "elapsed": outcome.elapsed,
+        "run_time": outcome.run_time,
         "scheduler": {"address": outcome.scheduler, "dashboard": outcome.dashboard,
                       "workers": outcome.workers, "local_cluster": outcome.local_cluster},
         "machine": {"host": socket.gethostname(), "platform": platform.platform(),
