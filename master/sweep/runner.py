@@ -1,7 +1,7 @@
 """``exocosim sweep``: a sweep file's samples run on a Dask cluster, their rows streamed to disk.
 
 The client plans the sweep (every sample's scenario resolved and checked, its hash taken, the files
-it needs collected), sends the files to the workers once, keeps a few samples per worker thread in
+it needs collected), sends the files to the workers once, keeps one sample per worker thread in
 flight and writes each finished row as it arrives (master/sweep/store.py), so that its memory does
 not grow with the number of samples. Without ``--scheduler`` it starts a ``LocalCluster`` of one
 single-threaded worker process per core. A sample whose worker dies (a crash, a kill) is given to
@@ -194,15 +194,15 @@ def _connect(workers: int | None, scheduler: str | None):
         except (OSError, TimeoutError) as error:
             raise UsageError(f"cannot reach the Dask scheduler at {scheduler}: {error}") from None
     # A sample whose worker dies is retried once on another worker, then recorded as failed.
-    dask.config.set({"distributed.scheduler.allowed-failures": 1})
-    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                           processes=True, dashboard_address=":0", silence_logs=logging.ERROR)
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                               processes=True, dashboard_address=":0", silence_logs=logging.ERROR)
     return Client(cluster), cluster
 
 
 def _stream(the_plan: Plan, client, todo: list[design.Point], table: store.Store,
             outcome: Outcome, bar: "_Bar | None", out_dir: Path) -> None:
-    """Submit the samples a few per worker thread at a time; store each row as it arrives."""
+    """Keep one sample per worker thread in flight; store each row as it arrives."""
     from distributed import as_completed
 
     sweep = the_plan.sweep

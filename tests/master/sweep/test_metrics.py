@@ -1,0 +1,54 @@
+"""Metrics from a result: statistics over windows against hand-computed values, the paper's measures
+through master/paper/analysis.py."""
+
+from __future__ import annotations
+
+
+import pandas as pd
+import pytest
+
+from master.cosim.results import Result
+from master.sweep import metrics
+from master.sweep.spec import VariableMetric
+
+
+def result() -> Result:
+    frame = pd.DataFrame({"time": [0.0, 1.0, 2.0, 3.0],
+                          "a.x[1]": [0.0, 3.0, 0.0, 1.0], "a.x[2]": [0.0, 4.0, -2.0, 0.0],
+                          "a.e": [1.0, -1.0, 1.0, -1.0],
+                          **{f"human.xi[{i}]": [0.0, 0.1 * i, 0.2 * i, 0.3 * i] for i in (1, 2, 3)}})
+    return Result(frame=frame, scenario={"fmus": {"a": "mass", "human": "human"}, "parameters": {}},
+                  fmus={}, statistics={"wall_time": 0.5, "energy_residual": -1e-3,
+                                       "real_time_factor": 6.0})
+
+
+@pytest.mark.parametrize("spec, expected", [
+    ({"variable": "a.x", "stat": "max"}, [3.0, 4.0]),
+    ({"variable": "a.x", "stat": "min", "window": [1.5, 3.0]}, [0.0, -2.0]),
+    ({"variable": "a.x", "stat": "max", "norm": True}, 5.0),
+    ({"variable": "a.x", "stat": "mean", "norm": True, "window": [1.0, 2.0]}, 3.5),
+    ({"variable": "a.x", "stat": "final"}, [1.0, 0.0]),
+    ({"variable": "a.e", "stat": "rms"}, 1.0),
+    ({"variable": "a.e", "stat": "mean"}, 0.0),
+])
+def test_statistics_of_a_variable(spec, expected):
+    metric = VariableMetric.model_validate(spec)
+    value = metrics.measure([metric], result())[metric.label]
+    assert value == pytest.approx(expected)
+    assert isinstance(value, float) == (not isinstance(expected, list))
+
+
+def test_builtins_from_the_paper_measures_and_the_statistics():
+    values = metrics.measure(["effort", "effort_per_muscle", "wall_time", "energy_residual",
+                              "real_time_factor"], result())
+    assert values["effort_per_muscle"] == pytest.approx([0.3, 0.6, 0.9])
+    assert values["effort"] == pytest.approx(1.8)
+    assert (values["wall_time"], values["energy_residual"], values["real_time_factor"]) == \
+        (0.5, -1e-3, 6.0)
+
+
+def test_a_metric_that_cannot_be_taken_names_itself():
+    with pytest.raises(metrics.MetricError, match="metric peak_offset: .*coupling.F_Hc was not recorded"):
+        metrics.measure(["peak_offset"], result())
+    with pytest.raises(metrics.MetricError, match="no recorded time in the window"):
+        metrics.measure([VariableMetric(variable="a.e", stat="max", window=(5.0, 6.0))], result())
