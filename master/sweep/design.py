@@ -30,27 +30,16 @@ class Point:
     repeat: int = 0
 
 
-def factor_values(factor: Factor) -> list[Any]:
-    """The values of a grid or zip factor."""
-    if factor.values is not None:
-        return list(factor.values)
-    if factor.linspace is not None:
-        start, stop, num = factor.linspace
-        return [float(v) for v in np.linspace(start, stop, num)]
-    start, stop, num = factor.geomspace
-    return [float(v) for v in np.geomspace(start, stop, num)]
-
-
 def grid(factors: dict[str, Factor]) -> list[dict[str, Any]]:
     """Every combination of the factors' values (the first factor varies slowest)."""
     names = list(factors)
-    return [dict(zip(names, combo)) for combo in itertools.product(*(factor_values(factors[n])
+    return [dict(zip(names, combo)) for combo in itertools.product(*(factors[n].expand()
                                                                      for n in names))]
 
 
 def zipped(group: dict[str, Factor]) -> list[dict[str, Any]]:
     """The rows of a zip group: the i-th values of its factors together."""
-    columns = {name: factor_values(f) for name, f in group.items()}
+    columns = {name: f.expand() for name, f in group.items()}
     return [dict(zip(columns, row)) for row in zip(*columns.values())]
 
 

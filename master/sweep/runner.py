@@ -29,8 +29,10 @@ from pathlib import Path
 from typing import Any
 
 import master
+from master.cosim import binding
 from master.cosim import scenario as scenarios
-from master.errors import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, ExocosimError, UsageError
+from master.paper import topology
+from master.errors import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, UsageError
 from master.sweep import design, metrics, spec, store, worker
 from master.sweep.files import Files
 
@@ -70,7 +72,7 @@ def plan(path: Path) -> Plan:
     sweep = spec.load(path)
     base = _load(sweep, design.overrides(sweep, {}, {}), "the base scenario")
     known: dict = {}
-    sizes = metrics.check(sweep, scenarios.bind(base, known))
+    sizes = metrics.check(sweep, binding.bind(base, topology.TEMPLATES, known))
     base_dict = base.model_dump(mode="json", by_alias=True)
     points = design.points(sweep)
     files = Files()
@@ -100,7 +102,7 @@ def _sample_name(point: design.Point) -> str:
 
 def _bind(sweep: spec.Sweep, loaded: scenarios.Scenario, point: design.Point, known: dict) -> None:
     try:
-        scenarios.bind(loaded, known)
+        binding.bind(loaded, topology.TEMPLATES, known)
     except scenarios.ScenarioError as error:
         raise spec.SweepError(f"{sweep.source}: {_sample_name(point)}: {error}") from None
 
@@ -356,22 +358,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
-def sweep_command(args: argparse.Namespace) -> int:
+def command(args: argparse.Namespace) -> int:
     """Run ``exocosim sweep``; returns the exit code."""
     from master.sweep import figures, sensitivity
 
     out_dir = args.out if args.out is not None else Path("results") / "sweeps" / args.file.stem
-    try:
-        if args.workers is not None and args.workers < 1:
-            raise UsageError(f"--workers {args.workers}: at least one worker")
-        the_plan = plan(args.file)
-        outcome = run(the_plan, out_dir, args.workers, args.scheduler, args.resume, not args.quiet)
-    except ExocosimError as error:
-        print(f"exocosim sweep: {error}", file=sys.stderr)
-        return error.exit_code
-    except KeyboardInterrupt:  # before any sample ran
-        print("exocosim sweep: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers {args.workers}: at least one worker")
+    the_plan = plan(args.file)
+    outcome = run(the_plan, out_dir, args.workers, args.scheduler, args.resume, not args.quiet)
     samples = out_dir / store.SAMPLES
     print(f"{outcome.done} samples run ({outcome.failed} failed, {outcome.skipped} done before) in "
           f"{outcome.elapsed:.3g} s; samples: {samples}")

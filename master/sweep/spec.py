@@ -28,6 +28,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Literal
 
+import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
@@ -70,6 +71,16 @@ class Factor(_Strict):
         if self.geomspace is not None and self.geomspace[0] * self.geomspace[1] <= 0:
             raise ValueError("geomspace: start and stop must be nonzero and of the same sign")
         return self
+
+    def expand(self) -> list[Any]:
+        """The factor's values."""
+        if self.values is not None:
+            return list(self.values)
+        if self.linspace is not None:
+            start, stop, num = self.linspace
+            return [float(v) for v in np.linspace(start, stop, num)]
+        start, stop, num = self.geomspace
+        return [float(v) for v in np.geomspace(start, stop, num)]
 
 
 class SampledFactor(_Strict):
@@ -166,10 +177,8 @@ class Sweep(_Strict):
     @field_validator("zip")
     @classmethod
     def _zip_lengths(cls, groups: list[dict[str, Factor]]) -> list[dict[str, Factor]]:
-        from master.sweep.design import factor_values
-
         for i, group in enumerate(groups):
-            lengths = {name: len(factor_values(f)) for name, f in group.items()}
+            lengths = {name: len(f.expand()) for name, f in group.items()}
             if len(set(lengths.values())) > 1:
                 listed = ", ".join(f"{n}: {k}" for n, k in lengths.items())
                 raise ValueError(f"group {i}: zipped factors need equally many values ({listed})")

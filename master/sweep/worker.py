@@ -16,7 +16,9 @@ from pathlib import Path
 from typing import Any
 
 import master
+from master.cosim import binding
 from master.cosim import scenario as scenarios
+from master.paper import topology
 from master.fmu.interface import Interface
 from master.errors import ExocosimError
 from master.sweep import files as shipped
@@ -44,7 +46,7 @@ def run_sample(files: shipped.Files, data: dict, metrics: list, keep_result: boo
         root = _local_root()
         shipped.materialize(files, root, _written)
         scenario = scenarios.Scenario.model_validate(shipped.localized(data, root))
-        result = master.simulate(scenarios.bind(scenario, _interfaces))
+        result = master.simulate(binding.bind(scenario, topology.TEMPLATES, _interfaces))
         row["wall_time"] = result.statistics.get("wall_time")
         if result.completed:
             row.update(measures.measure(metrics, result))
