@@ -112,7 +112,7 @@ def test_remote_cluster_isolates_a_failing_sample_and_a_dying_worker(tmp_path, c
     assert list(rows["status"]) == ["ok", "ok", "failed", "failed", "ok", "ok"]
     assert "non-finite" in rows.loc[2, "message"] or "diverg" in rows.loc[2, "message"]
     assert "worker died" in rows.loc[3, "message"]
-    assert rows.loc[[0, 1, 4, 5], "worker"].nunique() == 2   # both workers ran samples
+    assert rows.loc[[0, 1, 4, 5], "worker"].nunique() >= 2   # both ran samples (a restarted one has a new address)
     # The metrics are those of the same scenario run here with the sample's values.
     for sample in (0, 4):
         direct = master.run_file(TWO_MASS, ["stop=0.2", f"spring.k={k[sample]}"])
