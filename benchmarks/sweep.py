@@ -3,8 +3,8 @@
     python benchmarks/sweep.py [--samples 8] [--stop 10] [--memory-samples 1000] [--skip-memory]
 
 1. Throughput: the same sweep of paper-scenario samples (scenarios/drilling.yaml, `--stop` s each,
-   the coupling damping varied) on a local cluster of 1 and of 2 worker processes; samples per second
-   from the first submission to the last row. Target: 2 workers >= 1.8 x 1 worker.
+   the coupling damping varied) on a local cluster of 1 and of 2 worker processes; samples per
+   second from the first submission to the last row. Target: 2 workers >= 1.8 x 1 worker.
 2. Overhead per sample: each worker's time per sample (run time x workers / samples) minus the
    simulation's own wall time (the engine's, which includes instantiating and initializing the
    FMUs), relative to that wall time. It covers scheduling, transfer, binding, metrics and the
@@ -101,16 +101,17 @@ def main() -> None:
         for workers in (1, 2):
             rate, wall, overhead, on_worker = throughput(folder, args.samples, args.stop, workers)
             rates[workers] = rate
-            print(f"  {workers} worker{'s' if workers > 1 else ' '}: {rate:.3f} samples/s; simulation "
-                  f"{wall:.3f} s per sample, overhead {overhead * 1e3:.0f} ms "
-                  f"({100 * overhead / wall:.1f} %; {on_worker * 1e3:.0f} ms of it on the worker "
-                  "outside the simulation)")
+            label = f"{workers} worker{'s' if workers > 1 else ' '}"
+            print(f"  {label}: {rate:.3f} samples/s; simulation {wall:.3f} s per sample, "
+                  f"overhead {overhead * 1e3:.0f} ms ({100 * overhead / wall:.1f} %; "
+                  f"{on_worker * 1e3:.0f} ms of it on the worker outside the simulation)")
         print(f"  throughput 2 workers / 1 worker: {rates[2] / rates[1]:.2f} x (target >= 1.8)")
         if not args.skip_memory:
             m = memory(folder, args.memory_samples)
-            print(f"coupling_stiffness.yaml, stop = 1 s: {m['samples']} samples ({m['failed']} failed) "
-                  f"in {m['seconds']:.1f} s; client memory {m['start']:.0f} MB at the start of the "
-                  f"run, peak {m['peak']:.0f} MB, {m['end']:.0f} MB at the end")
+            print(f"coupling_stiffness.yaml, stop = 1 s: {m['samples']} samples "
+                  f"({m['failed']} failed) in {m['seconds']:.1f} s; client memory "
+                  f"{m['start']:.0f} MB at the start of the run, peak {m['peak']:.0f} MB, "
+                  f"{m['end']:.0f} MB at the end")
 
 
 if __name__ == "__main__":

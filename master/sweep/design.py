@@ -82,7 +82,8 @@ def points(sweep: Sweep) -> list[Point]:
     blocks += [zipped(group) for group in sweep.zip]
     if sweep.sample:
         blocks.append(sampled(sweep.sample))
-    rows = [{k: v for part in combo for k, v in part.items()} for combo in itertools.product(*blocks)]
+    rows = [{k: v for part in combo for k, v in part.items()}
+            for combo in itertools.product(*blocks)]
     return [Point(i * sweep.repeats + r, values, r)
             for i, values in enumerate(rows) for r in range(sweep.repeats)]
 

@@ -2,9 +2,9 @@
 
 On the client, :class:`Files` collects the bytes of every FMU (built on demand from its sources as a
 scenario's ``fmus:`` entry asks) and every table file, each under a key made from its content, and
-:meth:`Files.portable` rewrites a resolved scenario to name them by key (``@KEY/name.fmu``) instead of
-by a path of the client's machine. On a worker, :func:`materialize` writes each file once into the
-worker's local folder and :func:`localized` points a portable scenario at those copies.
+:meth:`Files.portable` rewrites a resolved scenario to name them by key (``@KEY/name.fmu``) instead
+of by a path of the client's machine. On a worker, :func:`materialize` writes each file once into
+the worker's local folder and :func:`localized` points a portable scenario at those copies.
 
 A table file travels with the demonstration table beside it (master/paper/demonstration.py), which
 the ``joint_rmse`` metric of a latent-space controlled run reads from there.

@@ -2,8 +2,9 @@
 
 Built-in metrics are the paper's measures (master/paper/analysis.py) and the run's own statistics:
 
-====================  ================================================================================
-effort                total muscle effort: the sum over muscles of ξ = ∫ u dt at the end [s] (eq. 16)
+====================  ==============================================================================
+effort                total muscle effort: the sum over muscles of ξ = ∫ u dt at the end [s]
+                      (eq. 16)
 effort_per_muscle     ξ of each muscle [s] (a list)
 joint_rmse            RMS of q_H - q_H,demo over all joints and times [rad]
 peak_offset           largest |r| of the coupling spring, hand to handle [m] (eq. 13)
@@ -13,7 +14,7 @@ peak_moment           largest |m| of the coupling wrench [N m]
 energy_residual       the coupling's energy residual at the end [J]
 wall_time             the simulation's wall-clock time [s]
 real_time_factor      simulated time over wall time
-====================  ================================================================================
+====================  ==============================================================================
 
 The coupling peaks of a stiffness run (a prescribed hand, no human) are taken from the start of the
 hand's motion, as the report takes them. Any recorded variable gives a statistic (min, max, mean,
@@ -79,7 +80,8 @@ def measure(metrics: list[str | VariableMetric], result: Result) -> dict[str, An
     for metric in metrics:
         label = metric if isinstance(metric, str) else metric.label
         try:
-            values[label] = builtin(metric, run) if isinstance(metric, str) else statistic(metric, run)
+            values[label] = builtin(metric, run) if isinstance(metric, str) else \
+                statistic(metric, run)
         except (analysis.AnalysisError, KeyError, ValueError) as error:
             raise MetricError(f"metric {label}: {error}") from None
     return values

@@ -334,8 +334,8 @@ class _Bar:
         elapsed = time.perf_counter() - self.began
         eta = elapsed / done * (self.total - done) if done else float("nan")
         eta_text = str(datetime.timedelta(seconds=round(eta))) if done else "?"
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (self.width - filled)}] {done}/{self.total} done, "
-                         f"{failed} failed, {running} running, ETA {eta_text} ")
+        sys.stderr.write(f"\r[{'#' * filled}{'.' * (self.width - filled)}] {done}/{self.total} "
+                         f"done, {failed} failed, {running} running, ETA {eta_text} ")
         sys.stderr.flush()
 
     def close(self) -> None:

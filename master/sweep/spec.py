@@ -1,7 +1,7 @@
 """Sweep files: a base scenario, the factors to vary over it and the metrics to take from each run.
 
-A sweep file is YAML, checked like a scenario; every mistake raises :class:`SweepError` with one line
-naming the file, the place in it and what is wrong. The format is described in docs/sweeps.md::
+A sweep file is YAML, checked like a scenario; every mistake raises :class:`SweepError` with one
+line naming the file, the place in it and what is wrong. The format is described in docs/sweeps.md::
 
     scenario: ../coupling_stiffness.yaml      # the base scenario, relative to this file
     set: {stop: 2.0}                          # fixed changes of every sample (--set style keys)
@@ -166,7 +166,8 @@ class Sweep(_Strict):
     def _known_metrics(cls, metrics: list) -> list:
         for metric in metrics:
             if isinstance(metric, str) and metric not in BUILTIN_METRICS:
-                raise ValueError(f"unknown metric {metric!r} (built-in: {', '.join(BUILTIN_METRICS)}; "
+                builtins = ", ".join(BUILTIN_METRICS)
+                raise ValueError(f"unknown metric {metric!r} (built-in: {builtins}; "
                                  "or {variable: fmu.name, stat: max})")
         labels = [m if isinstance(m, str) else m.label for m in metrics]
         repeated = sorted({n for n in labels if labels.count(n) > 1})

@@ -1,10 +1,10 @@
 """What runs on a Dask worker: one sample, from its portable scenario to its metrics.
 
-A worker receives the sweep's files once (a scattered :class:`master.sweep.files.Files`) and writes
-them into its local folder the first time a sample needs them; later samples on the same worker find
-them there, with their FMUs' interfaces already read. Every failure of a sample (a scenario its FMUs reject, a failing or diverging run, a
-metric that cannot be taken) comes back as its row with status ``failed`` and a one-line message,
-so that one sample never stops the sweep.
+A worker receives the sweep's files once (a :class:`master.sweep.files.Files`) and writes them into
+its local folder the first time a sample needs them; later samples on the same worker find them
+there, with their FMUs' interfaces already read. Every failure of a sample (a scenario its FMUs
+reject, a failing or diverging run, a metric that cannot be taken) comes back as its row with
+status ``failed`` and a one-line message, so that one sample never stops the sweep.
 """
 
 from __future__ import annotations
@@ -66,7 +66,8 @@ def run_sample(files: shipped.Files, data: dict, metrics: list, keep_result: boo
 
 
 def _local_root() -> Path:
-    """This worker's folder for the sweep's files: in its Dask local directory, else a temporary one."""
+    """This worker's folder for the sweep's files: in its Dask local directory, else a temporary
+    one."""
     global _root
     if _root is None:
         try:
