@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from scipy.stats import qmc
 
-from master.sweep.spec import Factor, Sampler, SampledFactor, Sweep, SweepError
+from master.sweep.spec import Factor, SampledFactor, Sampler, Sweep, SweepError
 
 
 @dataclass(frozen=True)

@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from master.cosim.results import Result
 from master.cosim.binding import System
+from master.cosim.results import Result
 from master.paper import analysis
 from master.sweep.spec import Sweep, SweepError, VariableMetric
 

@@ -31,8 +31,8 @@ from typing import Any
 import master
 from master.cosim import binding
 from master.cosim import scenario as scenarios
-from master.paper import topology
 from master.errors import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, UsageError
+from master.paper import topology
 from master.sweep import design, metrics, spec, store, worker
 from master.sweep.files import Files
 

@@ -18,9 +18,9 @@ from typing import Any
 import master
 from master.cosim import binding
 from master.cosim import scenario as scenarios
-from master.paper import topology
-from master.fmu.interface import Interface
 from master.errors import ExocosimError
+from master.fmu.interface import Interface
+from master.paper import topology
 from master.sweep import files as shipped
 from master.sweep import metrics as measures
 

@@ -35,7 +35,8 @@ def test_linspace_and_geomspace():
 
 def test_zip_pairs_values_and_combines_with_the_grid():
     s = sweep(factors={"g": {"values": [10, 20]}},
-              zip=[{"step": {"values": [1e-3, 5e-4]}, "record.interval": {"values": [0.01, 0.005]}}])
+              zip=[{"step": {"values": [1e-3, 5e-4]},
+                    "record.interval": {"values": [0.01, 0.005]}}])
     assert values(s) == [{"g": 10, "step": 1e-3, "record.interval": 0.01},
                          {"g": 10, "step": 5e-4, "record.interval": 0.005},
                          {"g": 20, "step": 1e-3, "record.interval": 0.01},
@@ -65,7 +66,7 @@ def test_random_sampler_is_seeded_uniform_in_the_range():
 def test_latin_hypercube_has_one_point_per_stratum():
     n = 8
     s = sweep(sample={"method": "lhs", "n": n, "seed": 3,
-                      "factors": {"a": {"low": 0, "high": 8}, "b": {"low": 0, "high": 1, "log": False}}})
+                      "factors": {"a": {"low": 0, "high": 8}, "b": {"low": 0, "high": 1}}})
     points = values(s)
     assert sorted(int(p["a"]) for p in points) == list(range(n))   # one point in each [k, k+1)
     assert sorted(int(p["b"] * n) for p in points) == list(range(n))
@@ -96,7 +97,8 @@ def test_sobol_needs_a_power_of_two():
 
 def test_overrides_set_keys_and_scale_base_values():
     s = sweep(set={"stop": 0.5},
-              factors={"stiffness": {"values": [3.0], "scales": ["coupling.k_t", "algorithm.tolerance"]},
+              factors={"stiffness": {"values": [3.0],
+                                     "scales": ["coupling.k_t", "algorithm.tolerance"]},
                        "coupling.d_t": {"values": [[1, 2, 3]]}})
     base = {"fmus": {"coupling": "coupling"}, "parameters": {"coupling": {"k_t": [1.0, 2.0, 5.0]}},
             "algorithm": {"tolerance": 1e-8}}
@@ -108,5 +110,5 @@ def test_overrides_set_keys_and_scale_base_values():
 
 def test_scaling_an_unset_value_is_a_one_line_error():
     s = sweep(factors={"x": {"values": [2.0], "scales": ["coupling.k_r"]}})
-    with pytest.raises(SweepError, match="x scales coupling.k_r, which the base scenario does not set"):
+    with pytest.raises(SweepError, match="x scales coupling.k_r, which the base scenario does not"):
         design.overrides(s, {"fmus": {"coupling": "c"}, "parameters": {}}, {"x": 2.0})

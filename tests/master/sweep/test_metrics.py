@@ -3,7 +3,6 @@ through master/paper/analysis.py."""
 
 from __future__ import annotations
 
-
 import pandas as pd
 import pytest
 
@@ -16,7 +15,8 @@ def result() -> Result:
     frame = pd.DataFrame({"time": [0.0, 1.0, 2.0, 3.0],
                           "a.x[1]": [0.0, 3.0, 0.0, 1.0], "a.x[2]": [0.0, 4.0, -2.0, 0.0],
                           "a.e": [1.0, -1.0, 1.0, -1.0],
-                          **{f"human.xi[{i}]": [0.0, 0.1 * i, 0.2 * i, 0.3 * i] for i in (1, 2, 3)}})
+                          **{f"human.xi[{i}]": [0.0, 0.1 * i, 0.2 * i, 0.3 * i]
+                             for i in (1, 2, 3)}})
     return Result(frame=frame, scenario={"fmus": {"a": "mass", "human": "human"}, "parameters": {}},
                   fmus={}, statistics={"wall_time": 0.5, "energy_residual": -1e-3,
                                        "real_time_factor": 6.0})
@@ -48,7 +48,7 @@ def test_builtins_from_the_paper_measures_and_the_statistics():
 
 
 def test_a_metric_that_cannot_be_taken_names_itself():
-    with pytest.raises(metrics.MetricError, match="metric peak_offset: .*coupling.F_Hc was not recorded"):
+    with pytest.raises(metrics.MetricError, match="metric peak_offset: .*F_Hc was not recorded"):
         metrics.measure(["peak_offset"], result())
     with pytest.raises(metrics.MetricError, match="no recorded time in the window"):
         metrics.measure([VariableMetric(variable="a.e", stat="max", window=(5.0, 6.0))], result())

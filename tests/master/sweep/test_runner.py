@@ -10,12 +10,10 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
 import time
-import zipfile
 from pathlib import Path
 
 import pandas as pd
@@ -24,7 +22,6 @@ import yaml
 
 import master
 from master import cli
-from master.fmu import build
 from tests.master.conftest import DATA, rewrite
 
 REPO = Path(__file__).resolve().parents[3]
@@ -112,7 +109,8 @@ def test_remote_cluster_isolates_a_failing_sample_and_a_dying_worker(tmp_path, c
     assert list(rows["status"]) == ["ok", "ok", "failed", "failed", "ok", "ok"]
     assert "non-finite" in rows.loc[2, "message"] or "diverg" in rows.loc[2, "message"]
     assert "worker died" in rows.loc[3, "message"]
-    assert rows.loc[[0, 1, 4, 5], "worker"].nunique() >= 2   # both ran samples (a restarted one has a new address)
+    # both workers ran samples (a restarted worker has a new address)
+    assert rows.loc[[0, 1, 4, 5], "worker"].nunique() >= 2
     # The metrics are those of the same scenario run here with the sample's values.
     for sample in (0, 4):
         direct = master.run_file(TWO_MASS, ["stop=0.2", f"spring.k={k[sample]}"])
@@ -168,4 +166,5 @@ def test_resume_after_an_interrupted_sweep(tmp_path, test_fmus):
     # the kept rows are the very rows of the first run
     before = kept.set_index("sample")
     after = rows.set_index("sample").loc[before.index]
-    pd.testing.assert_frame_equal(before[["scenario_hash", "reach"]], after[["scenario_hash", "reach"]])
+    columns = ["scenario_hash", "reach"]
+    pd.testing.assert_frame_equal(before[columns], after[columns])

@@ -1,5 +1,5 @@
-"""Sobol indices through the sweep's design and analysis, on the Ishigami function, whose indices are
-known analytically (Ishigami & Homma 1990; a = 7, b = 0.1, inputs uniform on [-π, π])."""
+"""Sobol indices through the sweep's design and analysis, on the Ishigami function, whose indices
+are known analytically (Ishigami & Homma 1990; a = 7, b = 0.1, inputs uniform on [-π, π])."""
 
 from __future__ import annotations
 
@@ -44,7 +44,8 @@ def test_sensitivity_file_and_chart_from_samples(tmp_path):
     sweep = Sweep.model_validate({
         "scenario": "unused.yaml", "metrics": ["wall_time", "energy_residual"],
         "sample": {"method": "sobol", "n": 64, "seed": 0,
-                   "factors": {"a": {"low": 0, "high": 1}, "b": {"low": 1, "high": 100, "log": True}}}})
+                   "factors": {"a": {"low": 0, "high": 1},
+                               "b": {"low": 1, "high": 100, "log": True}}}})
     points = design.points(sweep)
     frame = pd.DataFrame({"sample": [p.index for p in points], "status": "ok",
                           "wall_time": [p.values["a"] for p in points],

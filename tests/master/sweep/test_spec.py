@@ -2,16 +2,18 @@
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
+
 import pytest
 import yaml
 
 from master import cli
 from master.sweep import spec
-
 from tests.master.conftest import DATA
 
 
-def write(tmp_path, data) -> "Path":
+def write(tmp_path: Path, data: dict) -> Path:
     path = tmp_path / "sweep.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
@@ -20,7 +22,8 @@ def write(tmp_path, data) -> "Path":
 @pytest.mark.parametrize("data, message", [
     ({"scenario": str(DATA / "two_mass.yaml"), "factorz": {}}, "factorz: unknown key"),
     ({"scenario": str(DATA / "two_mass.yaml"), "metrics": ["efort"]}, "unknown metric 'efort'"),
-    ({"scenario": str(DATA / "two_mass.yaml"), "factors": {"a.m": {"values": [1], "linspace": [0, 1, 2]}}},
+    ({"scenario": str(DATA / "two_mass.yaml"),
+      "factors": {"a.m": {"values": [1], "linspace": [0, 1, 2]}}},
      "give exactly one of values, linspace, geomspace"),
     ({"scenario": str(DATA / "two_mass.yaml"), "factors": {"a.m": {"values": [1]}},
       "zip": [{"a.m": {"values": [2]}}]}, "factor 'a.m' is varied twice"),
@@ -30,7 +33,7 @@ def write(tmp_path, data) -> "Path":
     ({"scenario": "missing.yaml"}, "scenario: file not found"),
 ])
 def test_mistakes_are_one_line(tmp_path, data, message):
-    with pytest.raises(spec.SweepError, match=message.replace("(", r"\(").replace(")", r"\)")) as error:
+    with pytest.raises(spec.SweepError, match=re.escape(message)) as error:
         spec.load(write(tmp_path, data))
     assert "\n" not in str(error.value)
 

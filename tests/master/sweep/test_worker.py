@@ -8,7 +8,6 @@ import master
 from master.sweep import files as shipped
 from master.sweep import worker
 from master.sweep.spec import VariableMetric
-
 from tests.master.conftest import DATA
 
 METRICS = ["energy_residual", VariableMetric(variable="b.x", stat="final")]
@@ -19,7 +18,7 @@ def portable(overrides: list[str]) -> tuple[shipped.Files, dict]:
     return files, files.portable(master.load_scenario(DATA / "two_mass.yaml", overrides))
 
 
-def test_a_sample_runs_from_shipped_bytes_and_matches_a_direct_run(test_fmus, tmp_path, monkeypatch):
+def test_a_sample_runs_from_shipped_bytes_as_a_direct_run(test_fmus, tmp_path, monkeypatch):
     monkeypatch.setattr(worker, "_root", tmp_path)
     monkeypatch.setattr(worker, "_written", set())
     files, data = portable(["stop=0.2", "spring.k=300"])
