@@ -30,14 +30,7 @@ from typing import Any, Literal
 
 import numpy as np
 import yaml
-from pydantic import (
-    BaseModel,
-    ConfigDict,
-    Field,
-    ValidationError,
-    field_validator,
-    model_validator,
-)
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from master.cosim import scenario as scenarios
 from master.errors import UsageError
