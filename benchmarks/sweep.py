@@ -10,8 +10,8 @@
    FMUs), relative to that wall time. It covers scheduling, transfer, binding, metrics and the
    result's return. Target: <= 10 %.
 3. Memory: the client process's resident memory during a sweep of `--memory-samples` 1 s runs of the
-   coupling-stiffness scenario, sampled every 0.2 s: at the start of the run phase, its peak, and at
-   its end.
+   coupling-stiffness scenario, sampled every 0.2 s: at the start of the run phase, after each
+   quarter of it, at its end, and its peak.
 """
 
 from __future__ import annotations
@@ -83,8 +83,9 @@ def memory(folder: Path, samples: int) -> dict[str, float]:
     watcher.join()
     run_start = began + (outcome.elapsed - outcome.run_time)   # after the cluster started
     during = [rss for t, rss in trace if t >= run_start]
-    return {"start": during[0], "peak": max(during), "end": during[-1], "samples": outcome.done,
-            "failed": outcome.failed, "seconds": outcome.run_time}
+    quarters = [during[min(len(during) - 1, len(during) * q // 4)] for q in (1, 2, 3)]
+    return {"start": during[0], "quarters": quarters, "peak": max(during), "end": during[-1],
+            "samples": outcome.done, "failed": outcome.failed, "seconds": outcome.run_time}
 
 
 def main() -> None:
@@ -110,8 +111,9 @@ def main() -> None:
             m = memory(folder, args.memory_samples)
             print(f"coupling_stiffness.yaml, stop = 1 s: {m['samples']} samples "
                   f"({m['failed']} failed) in {m['seconds']:.1f} s; client memory "
-                  f"{m['start']:.0f} MB at the start of the run, peak {m['peak']:.0f} MB, "
-                  f"{m['end']:.0f} MB at the end")
+                  f"{m['start']:.0f} MB at the start of the run, "
+                  f"{' / '.join(f'{q:.0f}' for q in m['quarters'])} MB after 1/4, 1/2, 3/4 of it, "
+                  f"{m['end']:.0f} MB at the end, peak {m['peak']:.0f} MB")
 
 
 if __name__ == "__main__":
