@@ -195,9 +195,21 @@ def load(path: Path | str, overrides: list[str] = ()) -> Scenario:
     try:
         scenario = Scenario.model_validate(data)
     except ValidationError as error:
-        raise ScenarioError(f"{path}: {_one_line(error)}") from None
+        raise ScenarioError(f"{path}: {one_line(error)}") from None
     scenario.source = path
     return scenario
+
+
+def read_yaml(path: Path) -> Any:
+    """The data of a YAML file (with YAML 1.2 numbers; empty: {}); a ScenarioError names the line of
+    a syntax error."""
+    try:
+        return _yaml(path.read_text()) or {}
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        line = f" line {mark.line + 1}" if mark else ""
+        raise ScenarioError(f"{path}:{line}: not valid YAML ({getattr(error, 'problem', error)})") \
+            from None
 
 
 def _read_chain(path: Path, seen: list[Path]) -> dict:
@@ -206,13 +218,7 @@ def _read_chain(path: Path, seen: list[Path]) -> dict:
     if not path.is_file():
         where = f"{seen[-1]}: extends" if seen else "scenario file"
         raise ScenarioError(f"{where}: file not found: {path}")
-    try:
-        data = _yaml(path.read_text()) or {}
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        line = f" line {mark.line + 1}" if mark else ""
-        raise ScenarioError(f"{path}:{line}: not valid YAML ({getattr(error, 'problem', error)})") \
-            from None
+    data = read_yaml(path)
     if not isinstance(data, dict):
         raise ScenarioError(f"{path}: a scenario is a mapping of keys (fmus, stop, step, ...)")
     _absolute_paths(data, path.parent)
@@ -277,7 +283,8 @@ def _apply_override(data: dict, override: str, path: Path) -> None:
                             f"({fmus}) nor a scenario key")
 
 
-def _one_line(error: ValidationError) -> str:
+def one_line(error: ValidationError) -> str:
+    """The first problem of a pydantic validation error, as ``place: message``."""
     first = error.errors()[0]
     where = ".".join(str(p) for p in first["loc"])
     message = first["msg"].removeprefix("Value error, ")

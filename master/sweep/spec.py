@@ -29,7 +29,6 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from master.cosim import scenario as scenarios
@@ -216,18 +215,15 @@ def load(path: Path | str) -> Sweep:
     if not path.is_file():
         raise SweepError(f"sweep file not found: {path}")
     try:
-        data = scenarios._yaml(path.read_text()) or {}
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        line = f" line {mark.line + 1}" if mark else ""
-        raise SweepError(f"{path}:{line}: not valid YAML ({getattr(error, 'problem', error)})") \
-            from None
+        data = scenarios.read_yaml(path)
+    except scenarios.ScenarioError as error:
+        raise SweepError(str(error)) from None
     if not isinstance(data, dict):
         raise SweepError(f"{path}: a sweep file is a mapping of keys (scenario, factors, ...)")
     try:
         sweep = Sweep.model_validate(data)
     except ValidationError as error:
-        raise SweepError(f"{path}: {scenarios._one_line(error)}") from None
+        raise SweepError(f"{path}: {scenarios.one_line(error)}") from None
     sweep.scenario = (path.parent / sweep.scenario).resolve()
     sweep.source = path
     if not sweep.scenario.is_file():

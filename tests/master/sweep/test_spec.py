@@ -38,6 +38,13 @@ def test_mistakes_are_one_line(tmp_path, data, message):
     assert "\n" not in str(error.value)
 
 
+def test_bad_yaml_names_its_line(tmp_path):
+    path = tmp_path / "sweep.yaml"
+    path.write_text("scenario: a.yaml\nfactors: {a: [1, 2}\n")
+    with pytest.raises(spec.SweepError, match=r"sweep.yaml: line 2: not valid YAML"):
+        spec.load(path)
+
+
 def test_the_command_exits_with_2_naming_the_bad_sample(tmp_path, test_fmus, capsys):
     path = write(tmp_path, {"scenario": str(DATA / "two_mass.yaml"),
                             "factors": {"a.m": {"values": [1.0, "heavy"]}}})
