@@ -10,7 +10,8 @@
 typedef struct {
     mjModel *m;
     mjData *d;
-    int bad_state_warnings; /* MuJoCo's count of reset diverged states, as last checked */
+    int bad_states[3];  /* MuJoCo's counts of bad qpos, qvel, qacc warnings, as last checked */
+    double max_speed;   /* a joint faster than this has diverged (0: no limit; rad/s or m/s) */
 } MujocoModel;
 
 /* Load resources/<file> (MJCF); logs the parser's message and returns false on failure. */
@@ -35,14 +36,14 @@ void mujoco_site_twist(const MujocoModel *mj, int site, double twist[6]);
 
 /* ---- A stiff coupling port, integrated implicitly ----------------------------------------------
  * The coupling spring-damper (coupling.fmu) is far stiffer than what an explicit force allows at
- * the internal steps of the human and exoskeleton: the paper's 2.86 kN m/deg against the hand's
- * inertia oscillates at about 7000 rad/s. A port linearizes the spring seen at a site over one
+ * the internal steps of the human and exoskeleton: the paper's rotational stiffness against the
+ * hand's inertia oscillates far faster than 1 / internal_step. A port linearizes the spring seen at a site over one
  * communication step: the wrench input F_in, sampled at the communication point, is applied as
  *   F(t) = F_in - K (dx(t) - v_p (t - t0)) - D dv(t)     (dx, dv: site motion since that point)
  * with K, D the coupling's stiffness and damping per world axis (coupling.fmu's port_stiffness and
  * port_damping) and v_p the partner's twist at the communication point t0, so the partner is
- * predicted to move on at that twist (without it the step's lag of the partner alone gives
- * k_r * omega * h: 80 N m for the paper's k_r at 0.5 rad/s and 1 ms). The change of F within each
+ * predicted to move on at that twist (without it the step's lag of the partner alone gives a
+ * moment error k_r omega h). The change of F within each
  * internal step is integrated with implicit Euler, so F is taken at the end of the internal step:
  * its own motion through the implicit solve, the partner's predicted motion explicitly, both at
  * t + h (a partner taken at t instead lags by h in every internal step, an error of k_r v_p h that
@@ -55,6 +56,10 @@ typedef struct {
     double pos0[3];      /* site pose and twist at the start of the communication step */
     double mat0[9];
     double twist0[6];
+    double step_wrench[6]; /* the wrench at the start of the current internal step, */
+    double step_twist[6];  /* and the site's twist then */
+    double applied[6];     /* the integral of the wrench applied since the port began, */
+    double applied_time;   /* over this time */
 } MujocoPort;
 
 /* Remember the site's pose and twist (call at the first internal step of a communication step;
@@ -64,43 +69,79 @@ void mujoco_port_begin(const MujocoModel *mj, MujocoPort *port);
 /* The wrench to apply in the internal step of length h starting now, with the partner predicted
  * to its pose at the step's end: F_in - K (dx - v_p (t + h - t0)) - D dv (partner_twist v_p may be
  * NULL: the partner is then held at its pose of the communication point). */
-void mujoco_port_wrench(const MujocoModel *mj, const MujocoPort *port, const double F_in[6],
+void mujoco_port_wrench(const MujocoModel *mj, MujocoPort *port, const double F_in[6],
                         const double K[6], const double D[6], const double partner_twist[6],
                         double h, double F[6]);
 
-/* One semi-implicit Euler step of length h in which joint damping and the ports' K and D act
- * implicitly. Before: positions and velocities computed for the current state (mj_step1) and
- * qfrc_applied set, ports' wrenches included. After: the new state, with mj_step1 done on it.
- * The model must integrate with mujoco_use_implicit_ports() set. Returns false (logged) if the
- * mass matrix with the port terms is not positive definite or the state diverged. */
-bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *ports,
-                          const double *const K[], const double *const D[], int nports);
+/* After an internal step of length h: add the wrench the port applied in it to its mean over the
+ * communication step. Implicit Euler takes the port's law at the step's end,
+ *   F = F_start - K h v - D (v - v_start) + dF,
+ * v the site's twist after the step (through the Jacobian of the step's start while MuJoCo has not
+ * recomputed the kinematics, of its end otherwise: the same to first order), K, D the law the step
+ * used, dF the change a joint step's caller solved for (mujoco_port_joint_change; NULL: none). */
+void mujoco_port_step_done(const MujocoModel *mj, MujocoPort *port, const double K[6],
+                           const double D[6], const double dF[6], double h);
 
-/* The law of a port in a joint step (fmu.h), whose caller integrates the coupling itself: no K,
- * no D, so the port's wrench is its input. */
+/* The mean wrench the port applied since it began, or F_in if no step has ended since. */
+void mujoco_port_applied(const MujocoPort *port, const double F_in[6], double F[6]);
+
+/* The wrench change dF of a joint step from the generalized force J^T dF its caller hands over
+ * (least squares, J the site's Jacobian at the current kinematics); false if J is singular. */
+bool mujoco_port_joint_change(const MujocoModel *mj, const MujocoPort *port, const double *force,
+                              double dF[6]);
+
+/* The law of a port in a joint step (joint_step.h), whose caller integrates the coupling itself:
+ * no K, no D, so the port's wrench is its input. */
 extern const double MUJOCO_NO_PORT_LAW[6];
 
-/* A joint step's port (fmu.h): the site's Jacobian J (6 x nv, linear rows then angular, world)
- * and its twist J qvel. Needs positions and velocities computed. */
+/* A joint step's port (joint_step.h): the site's Jacobian J (6 x nv, linear rows then angular,
+ * world) and its twist J qvel. Needs positions and velocities computed. */
 void mujoco_port_motion(const MujocoModel *mj, int site, double *J, double twist[6]);
 
-/* The two halves of mujoco_step_implicit(), for a caller that solves the step with others (a
- * joint step, fmu.h): the step's linear system A a = rhs (nv x nv, row-major; a the accelerations),
- * and the step completed with the accelerations solved for. */
-void mujoco_implicit_system(MujocoModel *mj, double h, const MujocoPort *ports,
-                            const double *const K[], const double *const D[], int nports,
-                            double *A, double *rhs);
+/* ---- Linearly implicit Euler steps -------------------------------------------------------------
+ * Forces that change within a step faster than an explicit step follows (a stiff port, the human's
+ * muscles and controller) are taken at the end of the step, to first order:
+ *   tau(q_n+1, v_n+1) = tau_n + K h v_n+1 + C (v_n+1 - v_n),   K = d tau/dq, C = d tau/dv.
+ * A model collects them as B = C + h K (nv x nv, row-major) and Kv = K v_n; the step then solves
+ *   (M + h D_joint - h B) y = f_n + h Kv,   y = (v_n+1 - v_n) / h,
+ * with D_joint MuJoCo's joint damping (integrated implicitly, as MuJoCo's implicitfast step does)
+ * and f_n = qfrc_passive - qfrc_bias + qfrc_applied the generalized forces at the start. */
+
+/* Add a port's law F = F_in - K dx - D dv at its site (per world axis) to B and Kv:
+ * B += -J^T (D + h K) J, Kv += -J^T K J v, J the site's 6 x nv Jacobian. Needs positions and
+ * velocities computed. */
+void mujoco_port_terms(const MujocoModel *mj, const MujocoPort *port, const double K[6],
+                       const double D[6], double h, double *B, double *Kv);
+
+/* The step's linear system A y = b from B and Kv (above); h Kv is also added to qfrc_applied, as
+ * MuJoCo's own step (mj_step2) must see it. Needs positions and velocities computed and
+ * qfrc_applied set. */
+void mujoco_implicit_system(MujocoModel *mj, double h, const double *B, const double *Kv, double *A,
+                            double *b);
+
+/* Complete the step with the accelerations qacc = y solved for (Euler, with
+ * mujoco_use_implicit_ports() set), then mj_step1 on the new state. False (logged) if the state
+ * diverged. */
 bool mujoco_implicit_finish(const Instance *inst, MujocoModel *mj, const double *qacc);
 
-/* Switch the model to the integrator mujoco_step_implicit() completes (Euler, its damping off). */
+/* One step of length h with a single port (K, D its law): mujoco_port_terms,
+ * mujoco_implicit_system, the solve (linear.h) and mujoco_implicit_finish. Before: positions and
+ * velocities computed (mj_step1) and qfrc_applied set, the port's wrench included. False (logged)
+ * if the system is singular or the state diverged. */
+bool mujoco_step_implicit(const Instance *inst, MujocoModel *mj, double h, const MujocoPort *port,
+                          const double K[6], const double D[6]);
+
+/* Switch the model to the integrator mujoco_implicit_finish() completes (Euler, its damping off). */
 void mujoco_use_implicit_ports(MujocoModel *mj);
 
 /* Id of a named object, logging an error that names it when it is missing (returns -1). */
 int mujoco_id(const Instance *inst, const MujocoModel *mj, mjtObj type, const char *name);
 
-/* True if the simulation has not diverged since the last call: every qpos/qvel is finite and MuJoCo
- * has not reset a bad state (it does so silently, only counting a warning). Otherwise logs why. */
-bool mujoco_finite(const Instance *inst, MujocoModel *mj);
+/* The one divergence check of the FMUs, after each step: true if MuJoCo has reported no new bad
+ * position, velocity or acceleration since the last call (it resets such a state, or keeps it with
+ * mjDSBL_AUTORESET, and only counts a warning), every qpos/qvel is finite and no joint moves
+ * faster than mj->max_speed. Otherwise logs why, naming the joint. */
+bool mujoco_stable(const Instance *inst, MujocoModel *mj);
 
 /* Note: mj_setConst recomputes the flags MuJoCo uses to skip frame arithmetic of sites and bodies;
  * a site rotated after it runs needs its flag cleared, or MuJoCo ignores the rotation. */

@@ -1,4 +1,5 @@
-"""``exocosim variables``: the variables of an FMU, with units and start values."""
+"""``exocosim variables``: the variables of an FMU, with units, start values and, where its
+model.yaml names them, which joint or muscle each element is."""
 
 from __future__ import annotations
 
@@ -22,8 +23,16 @@ def command(args: argparse.Namespace) -> int:
         rows.append((v.name, kind, v.causality, v.variability, v.unit or "-",
                      _start_text(v), v.description))
     widths = [max(len(r[i]) for r in rows) for i in range(6)]
+    named = {v.name: v.element_descriptions for v in iface.variables.values()
+             if len(v.shape) == 1 and v.element_descriptions}
+    shown = set()
     for row in rows:
         print("  ".join(cell.ljust(w) for cell, w in zip(row, widths)) + "  " + row[6])
+        elements = named.get(row[0], [])
+        if elements:  # which joint, muscle, ... each element is: in full once, then by name
+            names = [e.split(" (")[0] for e in elements]
+            print("    elements: " + ", ".join(names if tuple(names) in shown else elements))
+            shown.add(tuple(names))
     return EXIT_OK
 
 

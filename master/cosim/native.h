@@ -70,9 +70,10 @@ typedef struct {
 } Table;
 
 /* A power bond: the coupling's force and the side's velocity, read through their ports, and the
- * held values the other side stepped with. */
+ * held values the other side stepped with; or, where the side reports the wrench it applied, that
+ * output (read through applied_port) in place of the held force. */
 typedef struct {
-    int force_port, velocity_port; /* indices into ports */
+    int force_port, velocity_port, applied_port; /* indices into ports; applied_port -1: none */
     const double *force_out, *velocity_out, *force_held, *velocity_held;
     int n;
 } Bond;

@@ -57,12 +57,15 @@ class PowerBondSpec(_Strict):
     ``velocity`` an output of the FMU that receives it.
 
     The coupling computes the power it delivers as force · velocity with the velocity it was given;
-    the receiving side takes in force · velocity with the force it was given (its input) and its own
-    velocity. The difference between the two is the power residual of a non-iterative coupling.
+    the receiving side takes in force · velocity with its own velocity and the force it applied:
+    ``applied``, its output of the mean wrench over its step (a side that integrates the coupling
+    implicitly changes the wrench within the step), or without it the force it was given (its
+    input). The difference between the two is the power residual of a non-iterative coupling.
     """
 
     force: str
     velocity: str
+    applied: str | None = None
 
 
 class InitialCopySpec(_Strict):
