@@ -32,6 +32,7 @@ COMMANDS = {
     "view": ("master.view.web",
              "one self-contained HTML page of a run: 3D scene, time slider, plots"),
     "plot": ("master.view.plot", "plot recorded variables of a run"),
+    "sweep": ("master.sweep.runner", "run a parameter sweep on a local or remote Dask cluster"),
 }
 
 
