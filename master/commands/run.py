@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
+import threading
 from pathlib import Path
 
 import master
@@ -18,6 +20,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default: results/SCENARIO_NAME/)")
     parser.add_argument("--no-figures", action="store_true",
                         help="write the results only, no figures and summary")
+    parser.add_argument("--video", action="store_true",
+                        help="also write the run's replay video beside its results "
+                             "(as `exocosim replay`)")
     add_overrides(parser)
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -31,7 +36,6 @@ def add_overrides(parser: argparse.ArgumentParser) -> None:
 
 def command(args: argparse.Namespace) -> int:
     from master.cosim import results, simulation
-    from master.paper import report
 
     loaded = master.load_scenario(args.scenario, args.overrides)
     out_dir = args.out if args.out is not None else Path("results") / args.scenario.stem
@@ -39,15 +43,21 @@ def command(args: argparse.Namespace) -> int:
     results.check_writable(output)
     system = master.bind(loaded)
     bar = None if args.quiet or not sys.stderr.isatty() else ProgressBar(loaded.start, loaded.stop)
+    if not args.no_figures:
+        # The figures' modules (matplotlib) load on the other core while the C loop simulates.
+        threading.Thread(target=importlib.import_module, args=("master.paper.report",),
+                         daemon=True).start()
     result = simulation.run(system, bar)
     if bar:
         bar.close()
-    path = results.write(result, output)
+    path = args.results_file = results.write(result, output)
     summary = _summary(result.statistics, bool(system.bonds))
     if result.completed:
         if result.message:  # an FMU ended the run early
             print(f"exocosim run: note: {result.message}", file=sys.stderr)
         print(f"{summary}; results: {path}")
+        from master.paper import report
+
         if not args.no_figures and report.covers(system):
             _figures(path)
         return EXIT_OK

@@ -115,18 +115,21 @@ class System:
     joint: Joint | None = None    # monolithic: the jointly integrated pair
 
 
-def bind(scenario: Scenario, templates: Mapping[str, Template] | None = None) -> System:
+def bind(scenario: Scenario, templates: Mapping[str, Template] | None = None,
+         known: dict[Path, Interface] | None = None) -> System:
     """Load the FMU interfaces of a scenario (building FMUs on demand) and check it against them.
 
     =========  ====================================================================================
     scenario   a loaded scenario (:func:`master.cosim.scenario.load`)
     templates  the system templates a scenario's ``system:`` may name, by name
+    known      interfaces already read, by FMU file: used instead of reading the file again, and
+               added to (for many runs of unchanging FMU files, as a sweep's worker makes)
     =========  ====================================================================================
     """
     where = scenario.source or Path("scenario")
     template = _template(scenario, templates or {}, where)
     beside = scenario.source.resolve().parent if scenario.source else None
-    interfaces = {n: _interface(n, s, where, beside) for n, s in scenario.fmus.items()}
+    interfaces = {n: _interface(n, s, where, beside, known) for n, s in scenario.fmus.items()}
     return _Binder(scenario, where, interfaces, template).system()
 
 
@@ -178,9 +181,15 @@ def fmu_file(spec: str, beside: Path | None = None) -> Path:
         raise ScenarioError(f"building {spec} failed: {first}") from None
 
 
-def _interface(name: str, spec: str, where: Path, beside: Path | None) -> Interface:
+def _interface(name: str, spec: str, where: Path, beside: Path | None,
+               known: dict[Path, Interface] | None) -> Interface:
     try:
-        return interface.read(fmu_file(spec, beside))
+        path = fmu_file(spec, beside)
+        if known is None:
+            return interface.read(path)
+        if path not in known:
+            known[path] = interface.read(path)
+        return known[path]
     except (ScenarioError, interface.InterfaceError) as error:
         raise ScenarioError(f"{where}: fmus.{name}: {error}") from None
 
