@@ -14,14 +14,24 @@
  */
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "fmu.h"
 #include "rotation.h"
 
 #define COS_CLAMP 0.017452406437283512 /* cos(89 deg) */
 
+/* The transmission line (line_delay > 0): per side the wrench at rest it presents, the wave, of
+ * the communication step before and of the current one (hand 0, handle 1). */
+typedef struct {
+    double previous[2][6], current[2][6];
+    double impedance[6]; /* Z = port_stiffness line_delay per world axis, of the last outputs */
+    bool started; /* the waves evolve; before the first step they follow the algebraic law */
+} Line;
+
 typedef struct {
     bool warned_singularity;
+    Line line;
 } Coupling;
 
 fmi2Status model_instantiate(Instance *inst) {
@@ -40,12 +50,31 @@ void model_free(Instance *inst) {
 
 fmi2Status model_initialize(Instance *inst) { return fmi2OK; }
 
-/* The coupling is algebraic: it has no state to advance. */
-fmi2Status model_step(Instance *inst, double h) { return fmi2OK; }
+/* The algebraic law has no state to advance; the transmission line advances its waves once per
+ * communication step: each side's new wave is the partner's wave of the step before reflected by
+ * the partner's twist now, a' = 2 Z v_partner - b (lossless line, delay two steps of the exchange). */
+fmi2Status model_step(Instance *inst, double h) {
+    const ModelVariables *v = &inst->v;
+    Line *line = &((Coupling *)inst->model)->line;
+    if (v->line_delay <= 0 || !inst->step_begins) return fmi2OK;
+    const double *twist[2] = {v->handle_twist, v->hand_twist}; /* each side's partner */
+    double next[2][6];
+    for (int side = 0; side < 2; side++)
+        for (int i = 0; i < 6; i++)
+            next[side][i] = 2 * line->impedance[i] * twist[side][i] - line->previous[1 - side][i];
+    memcpy(line->previous, line->current, sizeof line->previous);
+    memcpy(line->current, next, sizeof line->current);
+    line->started = true;
+    return fmi2OK;
+}
 
-size_t model_state_size(const Instance *inst) { return 0; }
-void model_save_state(const Instance *inst, void *buffer) {}
-void model_load_state(Instance *inst, const void *buffer) {}
+size_t model_state_size(const Instance *inst) { return sizeof(Line); }
+void model_save_state(const Instance *inst, void *buffer) {
+    memcpy(buffer, &((const Coupling *)inst->model)->line, sizeof(Line));
+}
+void model_load_state(Instance *inst, const void *buffer) {
+    memcpy(&((Coupling *)inst->model)->line, buffer, sizeof(Line));
+}
 
 /* XYZ Euler angles of R = Rx(a) Ry(b) Rz(c). */
 static void euler_xyz(const double R[9], double phi[3]) {
@@ -79,6 +108,26 @@ static void frame_law(const double R[9], const double k[3], const double x[3], d
     mat_t_vec(R, x, local);
     for (int i = 0; i < 3; i++) local[i] *= k[i];
     mat_vec(R, local, y);
+}
+
+/* The transmission line's wrenches: the wave plus the coupling's damper against the partner's
+ * twist; the side damps its own whole twist with the line's impedance Z plus that damper (port_wave).
+ * Before the first step the waves are the algebraic law's wrenches (eq. 12-14), so the line starts
+ * loaded as the spring is. The line spring acts along the world axes with the linearized law. */
+static void line_outputs(ModelVariables *v, Line *line) {
+    if (!line->started) {
+        memcpy(line->current[0], v->F_Hc, sizeof line->current[0]);
+        memcpy(line->current[1], v->F_Ec, sizeof line->current[1]);
+        memcpy(line->previous, line->current, sizeof line->previous);
+    }
+    for (int i = 0; i < 6; i++) {
+        double d = v->port_damping[i];
+        v->F_Hc[i] = line->current[0][i] + d * v->handle_twist[i];
+        v->F_Ec[i] = line->current[1][i] + d * v->hand_twist[i];
+        line->impedance[i] = v->port_stiffness[i] * v->line_delay;
+        v->port_damping[i] = line->impedance[i] + d;
+        v->port_stiffness[i] = 0;
+    }
 }
 
 fmi2Status model_outputs(Instance *inst) {
@@ -137,6 +186,7 @@ fmi2Status model_outputs(Instance *inst) {
     world_diagonal(R_E, v->k_r, v->port_stiffness + 3);
     world_diagonal(R_E, v->d_t, v->port_damping);
     world_diagonal(R_E, v->d_r, v->port_damping + 3);
+    if (v->line_delay > 0) line_outputs(v, &c->line);
 
     v->energy = 0;
     for (int i = 0; i < 3; i++)

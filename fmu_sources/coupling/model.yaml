@@ -33,6 +33,16 @@ variables:
     min: 0
     unit: N.m.s/rad
     description: rotational damping about the handle frame axes
+  - name: line_delay
+    causality: parameter
+    variability: fixed
+    start: 0
+    min: 0
+    unit: s
+    description: >-
+      0: the algebraic law; > 0: a transmission line of this delay, impedance port_stiffness times
+      the delay, stable under a Jacobi exchange (set it to twice the communication step and
+      port_wave on both sides; docs/coupling_and_process.md)
   - name: hand_pose
     causality: input
     start: [0, 0, 0, 1, 0, 0, 0]

@@ -204,6 +204,7 @@ fmi2Status model_initialize(Instance *inst) {
     ModelVariables *v = &inst->v;
     if (!configure(inst) || !check_posture(inst, x->mj.m, v->q_E0)) return fmi2Error;
     set_posture(x, v->q_E0);
+    x->handle.wave = v->port_wave;
     v->ik_residual[0] = v->ik_residual[1] = 0;
     if (v->init_from_handle_pose) return place_handle(inst);
     return fmi2OK;

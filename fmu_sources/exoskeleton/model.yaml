@@ -135,6 +135,14 @@ variables:
     min: 0
     unit: N/m
     description: the controller's estimate of the spring stiffness (for tau_s hat in eq. 2)
+  - name: port_wave
+    type: Boolean
+    causality: parameter
+    variability: fixed
+    start: false
+    description: >-
+      the coupling inputs at E_c are a transmission line's (coupling.line_delay > 0): F_Ec is the
+      wrench at rest and D_Ec damps the port's whole twist rather than its change
   # ---- parameters: initialization ----
   - name: init_from_handle_pose
     type: Boolean

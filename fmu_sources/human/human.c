@@ -270,6 +270,7 @@ fmi2Status model_initialize(Instance *inst) {
     add_payload(inst, h);
     for (int j = 0; j < NQ; j++) m->dof_damping[j] *= inst->v.damping_scale;
     set_initial_posture(inst, h);
+    h->hand.wave = inst->v.port_wave;
     memset(h->xi, 0, sizeof h->xi);
     h->limit_work = 0;
     for (int i = 0; i < NM; i++)

@@ -203,6 +203,14 @@ variables:
     description: >-
       fixed step of the (linearly implicit) integration of skeleton, muscles and activations;
       see docs/human_fmu.md for its convergence
+  - name: port_wave
+    type: Boolean
+    causality: parameter
+    variability: fixed
+    start: false
+    description: >-
+      the coupling inputs at H_c are a transmission line's (coupling.line_delay > 0): F_Hc is the
+      wrench at rest and D_Hc damps the port's whole twist rather than its change
   # ---- inputs ----
   - name: F_Hc
     causality: input

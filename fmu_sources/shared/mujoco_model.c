@@ -79,6 +79,7 @@ void mujoco_port_begin(const MujocoModel *mj, MujocoPort *port) {
     memcpy(port->pos0, mj->d->site_xpos + 3 * port->site, sizeof port->pos0);
     memcpy(port->mat0, mj->d->site_xmat + 9 * port->site, sizeof port->mat0);
     mujoco_site_twist(mj, port->site, port->twist0);
+    if (port->wave) memset(port->twist0, 0, sizeof port->twist0);
     memset(port->applied, 0, sizeof port->applied);
     port->applied_time = 0;
 }

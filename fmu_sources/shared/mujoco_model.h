@@ -60,6 +60,7 @@ typedef struct {
     double step_twist[6];  /* and the site's twist then */
     double applied[6];     /* the integral of the wrench applied since the port began, */
     double applied_time;   /* over this time */
+    bool wave; /* F_in is a transmission-line wave: the wrench at rest, D acts on the whole twist */
 } MujocoPort;
 
 /* Remember the site's pose and twist (call at the first internal step of a communication step;
