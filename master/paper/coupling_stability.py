@@ -1,31 +1,42 @@
 """Stability of the coupling spring under a co-simulation exchange: two masses joined by k, d.
 
 One axis of the coupling (eq. 13-14) between the hand (mass m1) and the handle (mass m2), each side
-integrating the spring implicitly against its partner as the side FMUs do
-(``fmu_sources/shared/mujoco_model.c``): within a communication step H side i takes n_i
-semi-implicit Euler steps, the force at the end of each, and sees the partner as
+integrating its port as the side FMUs do (``fmu_sources/shared/mujoco_model.c``): within a
+communication step H side i takes n_i semi-implicit Euler steps, the port's force at the end of
+each,
 
-- ``anchor``: the spring anchored at the partner's pose of the communication point, moved on at the
-  partner's twist of that point when the side predicts (the exoskeleton, ``v_Hc``), the damper
-  against the partner's twist of that point (the FMUs' default);
-- ``partner_mass``: a free mass m_partner started at the partner's pose and twist of the
-  communication point, kept unaccelerated there by its other forces, and moved by the change of the
-  spring force within the step; the side integrates it with itself, implicitly.
+    F = F_in - K (dx - v_p tau) - D (v - v0),
 
-``step_map`` returns the linear map of the state (x1, v1, x2, v2) over one communication step under
-a Jacobi (both sides step on the states of the step's start) or Gauss-Seidel (the hand first, the
-handle then on the hand's new state, as the paper's topology orders them) exchange; its spectral
-radius on the difference mode (the rigid-body pair of eigenvalues at 1 left out) tells whether the
-exchange is stable. docs/coupling_and_process.md gives the numbers for the paper's system.
+dx and v0 the side's displacement since and twist at the communication point, v_p the partner's
+twist there when the side predicts (the exoskeleton's ``v_Hc``; tau the time since the point).
+The coupling FMU is evaluated on the inputs it holds when the master reads it, so:
+
+- ``jacobi`` (exocosim's and libcosim's fixed step): every FMU steps, then the outputs are read and
+  the inputs set. The sides step on the wrench of the states one step older than their own
+  (the coupling's inputs were set only after its previous read).
+- ``gauss_seidel`` (the paper's order human, coupling, exoskeleton): the human steps on the wrench of
+  the communication point, the exoskeleton on the wrench of the hand's new pose and its own.
+
+Two couplings: ``algebraic`` (the spring-damper of eq. 12-14 with K = k, D = d, the default) and
+``line`` (``coupling.line_delay`` = T > 0, ``port_wave`` on the sides; modelled under ``jacobi``): a
+lossless transmission line of impedance Z = k T. Each side sees F = a - (Z + d) v + d v_p, with the wave a' = 2 Z v_p - b of
+the partner's wave b of the step before, refreshed once per exchange.
+
+``step_map`` is the linear map of (x1, v1, x2, v2, coupling memory) over one communication step;
+``growth`` its spectral radius without the rigid-body eigenvalues at 1 (above 1: the exchange
+diverges). docs/coupling_and_process.md gives the numbers for the paper's system
+(``python -m master.paper.coupling_stability`` prints them).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-SCHEMES = ("anchor", "partner_mass")
+EXCHANGES = ("jacobi", "gauss_seidel")
+COUPLINGS = ("algebraic", "line")
 
 
 @dataclass(frozen=True)
@@ -36,97 +47,163 @@ class Side:
     |---|---|
     | mass | effective mass [kg] or inertia [kg m^2] at the port along the axis |
     | steps | internal steps per communication step |
-    | predicts | with ``anchor``: moves the spring's anchor on at the partner's twist |
-    | partner_mass | with ``partner_mass``: the partner's effective mass the side assumes |
+    | predicts | the spring's anchor moves on at the partner's twist (the exoskeleton) |
     """
 
     mass: float
     steps: int
     predicts: bool = False
-    partner_mass: float = 0.0
 
 
-def side_step(side: Side, scheme: str, k: float, d: float, H: float, own: np.ndarray,
-              partner: np.ndarray, force: float) -> np.ndarray:
-    """The side's (x, v) after one communication step H.
+def side_step(side: Side, H: float, x: float, v: float, F_in: float, K: float, D: float,
+              partner_twist: float, wave: bool) -> tuple[float, float]:
+    """(x, v) of one side after a communication step H on the port law above.
 
     | name | meaning |
     |---|---|
-    | own, partner | (x, v) of the side and of its partner as the side received them |
-    | force | the coupling force on the side at the communication point (its input) |
+    | F_in, K, D | the coupling's wrench, port stiffness and port damping the side received |
+    | partner_twist | the partner's twist the side received (used if it predicts) |
+    | wave | D damps the whole twist (v0 = 0: ``port_wave``) rather than its change |
     """
     h = H / side.steps
-    x, v = own
-    xp, vp = partner
+    x0, v0 = x, (0.0 if wave else v)
     for step in range(side.steps):
-        tau = (step + 1) * h
-        if scheme == "anchor":
-            anchor = xp + (vp * tau if side.predicts else 0.0)
-            v = (side.mass * v + h * (-k * (x - anchor) + d * vp)) / (side.mass + h * (h * k + d))
-        elif scheme == "partner_mass":
-            # m (v' - v) = h f', mp (vp' - vp) = h (force - f'), f' = -k (x + h v' - xp - h vp')
-            # - d (v' - vp'): two linear equations in v', vp'.
-            c = h * k + d
-            m, mp = side.mass, side.partner_mass
-            A = np.array([[m + h * c, -h * c], [-h * c, mp + h * c]])
-            spring = -k * (x - xp)
-            b = np.array([m * v + h * spring, mp * vp + h * (force - spring)])
-            v, vp = np.linalg.solve(A, b)
-            xp = xp + h * vp
-        else:
-            raise ValueError(f"scheme must be one of {SCHEMES}, not {scheme!r}")
+        ahead = partner_twist * (step + 1) * h if side.predicts else 0.0
+        # m (v' - v) = h F(v'), F(v') = F_in - K (x + h v' - x0 - ahead) - D (v' - v0)
+        force = F_in - K * (x - x0 - ahead) + D * v0
+        v = (side.mass * v + h * force) / (side.mass + h * (h * K + D))
         x = x + h * v
-    return np.array([x, v])
+    return x, v
 
 
-def step_map(hand: Side, handle: Side, k: float, d: float, H: float, scheme: str,
-             exchange: str = "jacobi") -> np.ndarray:
-    """The 4x4 map of (x1, v1, x2, v2) over one communication step.
+def step_map(hand: Side, handle: Side, k: float, d: float, H: float, exchange: str = "jacobi",
+             coupling: str = "algebraic", delay: float = 0.0) -> np.ndarray:
+    """The linear map of one communication step (a square matrix).
 
     | name | meaning |
     |---|---|
     | hand, handle | the two sides (1: hand, 2: handle) |
     | k, d | the coupling's stiffness and damping along the axis |
     | H | communication step [s] |
-    | scheme | how each side sees its partner within the step (``SCHEMES``) |
-    | exchange | ``jacobi`` or ``gauss_seidel`` (the hand steps first) |
+    | exchange | ``jacobi`` or ``gauss_seidel`` (``EXCHANGES``) |
+    | coupling | ``algebraic`` or ``line`` (``COUPLINGS``) |
+    | delay | the line's delay T (impedance k T) |
     """
-    def one(state: np.ndarray) -> np.ndarray:
-        s1, s2 = state[:2], state[2:]
-        def force_on_hand(a, b):
-            return -k * (a[0] - b[0]) - d * (a[1] - b[1])
-        new1 = side_step(hand, scheme, k, d, H, s1, s2, force_on_hand(s1, s2))
-        seen1 = new1 if exchange == "gauss_seidel" else s1
-        new2 = side_step(handle, scheme, k, d, H, s2, seen1, -force_on_hand(seen1, s2))
-        return np.concatenate([new1, new2])
-    return np.column_stack([one(e) for e in np.eye(4)])
+    if exchange not in EXCHANGES or coupling not in COUPLINGS or (coupling, exchange) == (
+            "line", "gauss_seidel"):
+        raise ValueError(f"exchange in {EXCHANGES}, coupling in {COUPLINGS} (line: jacobi only)")
+    Z = k * delay
+
+    def spring(x1, v1, x2, v2):  # the algebraic law's force on the hand
+        return -k * (x1 - x2) - d * (v1 - v2)
+
+    def algebraic(state):
+        x1, v1, x2, v2, *seen = state  # seen: the states the coupling was last read on
+        if exchange == "jacobi":
+            F = spring(*seen)
+            x1n, v1n = side_step(hand, H, x1, v1, F, k, d, v2, False)
+            x2n, v2n = side_step(handle, H, x2, v2, -F, k, d, v1, False)
+            return [x1n, v1n, x2n, v2n, x1, v1, x2, v2]
+        x1n, v1n = side_step(hand, H, x1, v1, spring(x1, v1, x2, v2), k, d, v2, False)
+        x2n, v2n = side_step(handle, H, x2, v2, -spring(x1n, v1n, x2, v2), k, d, v1n, False)
+        return [x1n, v1n, x2n, v2n, *seen]
+
+    def line(state):
+        x1, v1, x2, v2, a_old, b_old, a, b, u1, u2 = state  # waves, twists the coupling holds
+        x1n, v1n = side_step(hand, H, x1, v1, a + d * u2, 0.0, Z + d, 0.0, True)
+        x2n, v2n = side_step(handle, H, x2, v2, b + d * u1, 0.0, Z + d, 0.0, True)
+        return [x1n, v1n, x2n, v2n, a, b, 2 * Z * v2 - b_old, 2 * Z * v1 - a_old, v1, v2]
+
+    one = algebraic if coupling == "algebraic" else line
+    size = {"algebraic": 8 if exchange == "jacobi" else 4, "line": 10}[coupling]
+    return np.column_stack([np.asarray(one(e), dtype=float) for e in np.eye(size)])
 
 
-def difference_radius(step: np.ndarray) -> float:
+def growth(step: np.ndarray) -> float:
     """Spectral radius of a step map without the rigid-body pair (common position and velocity)."""
-    eig = np.linalg.eigvals(step)
-    rest = sorted(eig, key=lambda e: abs(e - 1.0))[2:]
-    return float(max(abs(e) for e in rest))
+    eig = sorted(np.linalg.eigvals(step), key=lambda e: abs(e - 1.0))
+    return float(max(abs(e) for e in eig[2:]))
 
 
-def critical_stiffness(hand: Side, handle: Side, d: float, H: float, scheme: str,
-                       exchange: str = "jacobi", k_max: float = 1e9) -> float:
-    """The smallest stiffness at which the difference mode grows (inf if none up to ``k_max``).
+def critical_stiffness(hand: Side, handle: Side, d: float, H: float, exchange: str = "jacobi",
+                       coupling: str = "algebraic", delay: float = 0.0,
+                       k_max: float = 1e8) -> float:
+    """The smallest stiffness (from 1) at which the exchange diverges; inf if none up to k_max.
 
-    Scans k logarithmically (40 points per decade from 1) and bisects the first crossing.
+    A logarithmic scan (20 points per decade), then bisection of the first crossing.
     """
-    def radius(k):
-        return difference_radius(step_map(hand, handle, k, d, H, scheme, exchange))
-    grid = np.logspace(0, np.log10(k_max), int(40 * np.log10(k_max)) + 1)
-    below = grid[0]
-    if radius(below) > 1:
-        return float(below)
-    for k in grid[1:]:
-        if radius(k) > 1:
+    def diverges(k):
+        return growth(step_map(hand, handle, k, d, H, exchange, coupling, delay)) > 1 + 1e-9
+    grid = np.logspace(0, np.log10(k_max), int(20 * np.log10(k_max)) + 1)
+    if diverges(grid[0]):
+        return float(grid[0])
+    for below, k in zip(grid, grid[1:]):
+        if diverges(k):
             lo, hi = below, k
-            for _ in range(50):
+            for _ in range(40):
                 mid = np.sqrt(lo * hi)
-                lo, hi = (lo, mid) if radius(mid) > 1 else (mid, hi)
+                lo, hi = (lo, mid) if diverges(mid) else (mid, hi)
             return float(hi)
-        below = k
     return float("inf")
+
+
+def port_inertia(model_file: Path, site: str, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues of the inertia a MuJoCo model presents at a site, (J M^-1 J^T)^-1, in
+    translation [kg] and rotation [kg m^2], at the posture ``qpos``."""
+    import mujoco
+    model = mujoco.MjModel.from_xml_path(str(model_file))
+    data = mujoco.MjData(model)
+    data.qpos[:len(qpos)] = qpos
+    mujoco.mj_forward(model, data)
+    M = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, M)
+    J = np.zeros((6, model.nv))
+    mujoco.mj_jacSite(model, data, J[:3], J[3:], mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site))
+    mobility = J @ np.linalg.solve(M, J.T)
+    return 1 / np.linalg.eigvalsh(mobility[:3, :3]), 1 / np.linalg.eigvalsh(mobility[3:, 3:])
+
+
+def print_port_inertias(result_file: Path) -> None:
+    """The hand's and the handle's port inertias at the first recorded row after the start."""
+    from master.cosim import results
+    row = results.load(result_file).frame.iloc[1]
+    sources = Path(__file__).resolve().parents[2] / "fmu_sources"
+    for name, site, q in (("human", "hand_grip", "human.q_H"), ("exoskeleton", "handle", "exoskeleton.q_E")):
+        qpos = row[[c for c in row.index if c.startswith(q + "[")]].to_numpy(float)
+        translation, rotation = port_inertia(sources / name / "resources" / f"{name}.xml", site, qpos)
+        print(f"{name:12s} at {site}: translation {np.round(translation, 4)} kg, "
+              f"rotation {np.round(rotation, 5)} kg m^2")
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Print the port inertias of a result, or the growth per step and the critical stiffness."""
+    import argparse
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--inertias-of", type=Path, metavar="RESULT",
+                        help="print the port inertias at a result's posture (with q_H and q_E) and stop")
+    parser.add_argument("--masses", type=float, nargs=2, metavar=("HAND", "HANDLE"))
+    parser.add_argument("--k", type=float, nargs="+", help="stiffnesses to show")
+    parser.add_argument("--d", type=float, help="coupling damping")
+    parser.add_argument("--step", type=float, default=1e-3)
+    parser.add_argument("--steps", type=int, nargs=2, default=(1, 4), metavar=("HAND", "HANDLE"),
+                        help="internal steps per communication step")
+    args = parser.parse_args(argv)
+    if args.inertias_of:
+        print_port_inertias(args.inertias_of)
+        return
+    if args.masses is None or args.k is None or args.d is None:
+        parser.error("--masses, --k and --d are required without --inertias-of")
+    hand = Side(args.masses[0], args.steps[0])
+    handle = Side(args.masses[1], args.steps[1], predicts=True)
+    H = args.step
+    cases = [(e, "algebraic", 0.0) for e in EXCHANGES] + [("jacobi", "line", 2 * H)]
+    for exchange, coupling, delay in cases:
+        name = f"{exchange:12s} {coupling:9s}" + (f" T = {delay:g} s" if delay else "")
+        radii = "  ".join(f"k={k:g}: {growth(step_map(hand, handle, k, args.d, H, exchange, coupling, delay)):.4f}"
+                          for k in args.k)
+        k_c = critical_stiffness(hand, handle, args.d, H, exchange, coupling, delay)
+        print(f"{name:32s} growth per step {radii}   diverges from k = {k_c:.4g}")
+
+
+if __name__ == "__main__":
+    main()

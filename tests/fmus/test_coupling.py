@@ -176,3 +176,26 @@ def test_nan_input_is_rejected(coupling):
     with pytest.raises(Exception):
         coupling["hand_pose"] = [np.nan, 0, 0, 1, 0, 0, 0]
     assert any("not a finite number" in m for m in coupling.messages)
+
+
+def test_the_transmission_line_presents_the_spring_to_a_side_at_rest(open_fmu):
+    """line_delay = 2 h: the hand moves at v away from a handle at rest, the handle receives the
+    wave plus the damper, k v t + d v, at every fourth step exactly (the line's round trip); the
+    spring's force -k (x_E - x_H) of a spring stretched by v t (eq. 13 with R_E = I)."""
+    fmu = open_fmu("coupling")
+    h, v, k, d = 1e-3, 0.02, 5000.0, 100.0
+    fmu["k_t"], fmu["d_t"], fmu["line_delay"] = k, d, 2 * h
+    set_inputs(fmu, pose(np.zeros(3), Rotation.identity()), pose(np.zeros(3), Rotation.identity()))
+    fmu.initialize()
+    np.testing.assert_array_equal(fmu["F_Ec"], 0.0)  # the line starts at the spring's wrench
+    np.testing.assert_allclose(fmu["port_damping"][:3], k * 2 * h + d)
+    np.testing.assert_array_equal(fmu["port_stiffness"], 0.0)
+    for n in range(1, 401):
+        t = n * h
+        set_inputs(fmu, pose(np.array([v * (t - h), 0, 0]), Rotation.identity()),
+                   pose(np.zeros(3), Rotation.identity()), np.r_[v, 0, 0, 0, 0, 0])
+        fmu.step(h)
+        fmu.time = t
+        if n % 4 == 0:
+            assert fmu["F_Ec"][0] == pytest.approx(k * v * t + d * v, rel=1e-12)
+    np.testing.assert_array_equal(fmu["F_Ec"][1:], 0.0)
