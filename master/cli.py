@@ -60,6 +60,17 @@ def main(argv: list[str] | None = None) -> int:
         "study", help="run all studies of the paper's evaluation and write their report")
     study.add_arguments(study_parser)
 
+    static_parser = commands.add_parser(
+        "static-opt", help="static optimization of a run's motion: the activations with least sum(u^2)")
+    static_parser.add_argument("results", type=Path, help="a run's result file (.csv or .parquet)")
+    static_parser.add_argument("--out", type=Path, default=None,
+                               help="folder of the CSV files (default: the result file's)")
+
+    equilibrium_parser = commands.add_parser(
+        "equilibrium", help="the initial posture and activations at which a scenario starts at rest")
+    equilibrium_parser.add_argument("scenario", type=Path)
+    _add_set(equilibrium_parser)
+
     report_parser = commands.add_parser("report", help="figures and summary from result files")
     report_parser.add_argument("results", type=Path, nargs="+", help="result files (.csv or .parquet)")
     report_parser.add_argument("--out", type=Path, default=None,
@@ -74,6 +85,12 @@ def main(argv: list[str] | None = None) -> int:
         return identify.identify_command(args)
     if args.command == "study":
         return study.study_command(args)
+    if args.command == "static-opt":
+        from master.paper import static_optimization  # MuJoCo and SciPy: only when the command runs
+        return static_optimization.static_opt_command(args)
+    if args.command == "equilibrium":
+        from master.paper import equilibrium
+        return equilibrium.equilibrium_command(args)
     if args.command == "report":
         from master.paper import report  # matplotlib and MuJoCo: only when the command runs
         return report.report_command(args)

@@ -18,6 +18,11 @@ parameters:
   # exoskeleton at 1 ms: 1.0 mm);
   # total effort 48.14 / 48.04 / 48.01 / 47.99 s at 1 / 0.5 / 0.25 / 0.125 ms (docs/exoskeleton.md).
   exoskeleton: {mode: gravity_compensation, internal_step: 0.00025}
+  # Start at rest (docs/human_fmu.md, "Starting at rest"): the posture and activations at which
+  # the controller holds the arm, written by `exocosim equilibrium scenarios/drilling.yaml`.
+  human:
+    q_H0: [-0.5943290707, 0.1381422529, 0.5143158282, 0.9219202657, -0.0710010321, -0.188240445, 0.9348237939, 0.3966268361, -0.8400260697, 1.468960158, 0.827229854, -0.3009278172]
+    u_0: [1, 0.017604, 0.267173, 0, 0, 0, 0, 0, 0, 0, 0.033448, 0.026157, 0, 0.017244, 0.200552, 0.205211, 0.18562, 0, 0.010304, 0, 0, 1, 0.122875, 0.020922, 0.102657, 0, 0.173926, 0.040169, 0, 0, 0, 0.017069, 0.273592, 0.025318, 0, 0.058587, 0, 0.024154, 0, 0, 0.047439, 0.031539]
 stop: 10.0
 step: 1.0e-3
 algorithm: {name: gauss_seidel}

@@ -257,6 +257,17 @@ static void set_initial_posture(const Instance *inst, Human *h) {
     h->plant_current = false;
 }
 
+/* The activations at the start: the clipped input in activation mode, u_0 (the start of eq. 9's
+ * integrator, e.g. a static optimum that holds q_H0) under a controller, zero when passive. */
+static void initial_activation(const Instance *inst, double u[NM]) {
+    for (int i = 0; i < NM; i++) {
+        double given = inst->v.mode == MODE_ACTIVATION ? inst->v.u_in[i]
+                       : inst->v.mode == MODE_PASSIVE  ? 0
+                                                       : inst->v.u_0[i];
+        u[i] = fmin(1.0, fmax(0.0, given));
+    }
+}
+
 fmi2Status model_initialize(Instance *inst) {
     Human *h = inst->model;
     mjModel *m = h->mj.m;
@@ -272,8 +283,7 @@ fmi2Status model_initialize(Instance *inst) {
     for (int w = 0; w < 3; w++) h->warnings[w] = d->warning[mjWARN_BADQPOS + w].number;
     memset(h->xi, 0, sizeof h->xi);
     h->limit_work = 0;
-    for (int i = 0; i < NM; i++)
-        h->u[i] = inst->v.mode == MODE_ACTIVATION ? fmin(1.0, fmax(0.0, inst->v.u_in[i])) : 0;
+    initial_activation(inst, h->u);
     for (int j = 0; j < NQ; j++) {
         if (m->jnt_limited[j] && (inst->v.q_H0[j] < m->jnt_range[2 * j] ||
                                   inst->v.q_H0[j] > m->jnt_range[2 * j + 1]))

@@ -163,6 +163,17 @@ variables:
     max: 1
     unit: "1"
     description: lower bound of the force-activation slope Psi in eq. 9, as a fraction of each F_max
+  - name: u_0
+    causality: parameter
+    variability: fixed
+    shape: 42
+    start: 0
+    min: 0
+    max: 1
+    unit: "1"
+    description: >-
+      initial activations in latent and joint mode, the start of eq. 9's integrator (e.g. the static
+      optimum that holds q_H0: exocosim equilibrium; docs/human_fmu.md)
   - name: internal_step
     causality: parameter
     variability: fixed

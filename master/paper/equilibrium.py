@@ -1,0 +1,141 @@
+"""``exocosim equilibrium``: the initial posture and activations at which a scenario's human starts at rest.
+
+Two steps, both on the human FMU's own model:
+
+1. the static optimum at the scenario's q_H0 (master/paper/static_optimization.py): the activations
+   with the least sum(u^2) that hold the posture under gravity and the payload;
+2. under a controller (latent or joint mode), the human FMU alone, started there with the desired
+   inputs held at their values at t = 0, settles for SETTLE_TIME: the paper's muscle-space laws
+   (eq. 6-8, 11) have no feed-forward term, so they hold a load only with a small tracking error
+   (K J_M Δq), and their forces are the ones the law gives, not the static optimum's. Where it comes to
+   rest, (q_H0, u_0) is an equilibrium of the controlled plant.
+
+The hand wrench at the start is zero in the paper's scenarios: the coupling starts relaxed (the
+exoskeleton's handle is placed at the hand) and the process wrench begins later; a scenario that gives
+F_Hc or F_hand a constant value has it included. The command prints the parameters as a YAML fragment
+for the scenario file (docs/human_fmu.md, "Starting at rest").
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from master.errors import ExocosimError, UsageError
+from master.paper.static_optimization import HUMAN, StaticOptimum, equilibrium as static_equilibrium
+
+SETTLE_TIME = 2.0      # s: the controlled human settles well within this (docs/human_fmu.md)
+SETTLED_SPEED = 1e-4   # rad/s: the largest joint speed accepted as at rest
+CONTROLLED = ("latent", "joint")
+EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
+# The human FMU's default q_H0 (fmu_sources/human/model.yaml), for a scenario that does not set it.
+HUMAN_HOME = [-0.596228, 0.140103, 0.514755, 0.929338, -0.0686358, -0.190271, 0.93, 0.4, -0.84, 1.47,
+              0.83, -0.3]
+
+
+@dataclass
+class InitialState:
+    """Where a scenario's human starts at rest."""
+
+    q_H0: np.ndarray               # the posture [rad]
+    u_0: np.ndarray                # the activations
+    start: np.ndarray              # the scenario's own q_H0 [rad]
+    static: StaticOptimum          # the static optimum there
+    settled: bool                  # whether a controller moved it (latent or joint mode)
+
+
+def _first_values(table) -> dict[str, list[float]]:
+    """The table's values at its first row for each human input it feeds."""
+    frame = pd.read_parquet(table.file) if table.file.suffix == ".parquet" else pd.read_csv(table.file)
+    values = {}
+    for column, target in table.connect.items():
+        fmu, name = target.split(".", 1)
+        if fmu != HUMAN:
+            continue
+        columns = [c for c in frame.columns if c == column or c.startswith(column + "[")]
+        values[name] = [float(v) for v in frame[columns].iloc[0]]
+    return values
+
+
+def _settle(parameters: dict, q_H0: np.ndarray, u_0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The human FMU alone under its controller, from (q_H0, u_0), after SETTLE_TIME."""
+    from master.cosim import scenario as scenarios
+    from master.cosim import simulation
+
+    human = {**parameters, "q_H0": [float(v) for v in q_H0], "u_0": [float(v) for v in u_0]}
+    alone = scenarios.Scenario.model_validate({
+        "fmus": {HUMAN: HUMAN}, "parameters": {HUMAN: human}, "stop": SETTLE_TIME, "step": 1e-3,
+        "record": {"interval": 0.01, "variables": [f"{HUMAN}.q_H", f"{HUMAN}.qd_H", f"{HUMAN}.u"]}})
+    result = simulation.run(scenarios.bind(alone))
+    if not result.completed:
+        raise ExocosimError(f"the human alone did not settle: {result.message}")
+    speed = np.abs(result.vector(f"{HUMAN}.qd_H")[-1]).max()
+    if speed > SETTLED_SPEED:
+        raise ExocosimError(f"the human alone still moves at {speed:.2g} rad/s after {SETTLE_TIME} s")
+    return result.vector(f"{HUMAN}.q_H")[-1], np.clip(result.vector(f"{HUMAN}.u")[-1], 0.0, 1.0)
+
+
+def initial_state(path: Path, overrides: list[str] = ()) -> InitialState:
+    """The posture and activations at which the scenario's human starts at rest.
+
+    ==========  ==================================================================
+    path        the scenario file
+    overrides   ``NAME=VALUE`` strings as ``--set`` takes them
+    ==========  ==================================================================
+    """
+    from master.cosim import scenario as scenarios
+
+    loaded = scenarios.load(path, list(overrides))
+    if HUMAN not in loaded.fmus:
+        raise UsageError(f"{path}: the scenario has no FMU instance {HUMAN!r}")
+    parameters = {k: v for k, v in (loaded.parameters.get(HUMAN) or {}).items() if k not in ("u_0",)}
+    q_H0 = np.asarray(parameters.get("q_H0", HUMAN_HOME), dtype=float)
+    wrench = sum(np.asarray(parameters.get(name, np.zeros(6)), float) for name in ("F_Hc", "F_hand"))
+    static = static_equilibrium(parameters, q_H0, wrench)
+    if parameters.get("mode", "latent") not in CONTROLLED:
+        return InitialState(q_H0, static.u[0], q_H0, static, settled=False)
+    for table in (loaded.tables or {}).values():
+        if table is not None:
+            parameters.update(_first_values(table))
+    q, u = _settle(parameters, q_H0, static.u[0])
+    return InitialState(q, u, q_H0, static, settled=True)
+
+
+def fragment(state: InitialState) -> str:
+    """The YAML lines that set the initial state in a scenario's ``parameters``."""
+    def numbers(values: np.ndarray, digits: int) -> str:
+        return "[" + ", ".join(f"{round(v, digits):.{digits}g}" for v in values) + "]"
+    return (f"  {HUMAN}:\n    q_H0: {numbers(state.q_H0, 10)}\n"
+            f"    u_0: {numbers(state.u_0, 6)}\n")
+
+
+
+def equilibrium_command(args: argparse.Namespace) -> int:
+    """Run ``exocosim equilibrium``; returns the exit code."""
+    try:
+        state = initial_state(args.scenario, args.overrides)
+    except UsageError as error:
+        print(f"exocosim equilibrium: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except ExocosimError as error:
+        print(f"exocosim equilibrium: {error}", file=sys.stderr)
+        return EXIT_FAILURE
+    static = state.static
+    loads = np.argsort(static.u[0])[::-1][:6]
+    print("# static optimum at q_H0: " + ", ".join(f"{static.muscle_names[i]} {static.u[0][i]:.2f}"
+                                                  for i in loads))
+    needed = static.reserves_needed()
+    if needed:
+        reserve = dict(zip(static.joint_names, np.abs(static.reserve[0])))
+        print("# reserves needed at q_H0: " + ", ".join(f"{name} {reserve[name]:.2f} N m" for name in needed))
+    if state.settled:
+        moved = np.degrees(state.q_H0 - state.start)
+        print(f"# the controller holds it {np.abs(moved).max():.3f} deg from the scenario's q_H0 (largest: "
+              f"{static.joint_names[int(np.argmax(np.abs(moved)))]}), with u up to {state.u_0.max():.2f}")
+    print("parameters:\n" + fragment(state), end="")
+    return EXIT_OK

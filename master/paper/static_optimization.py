@@ -1,0 +1,225 @@
+"""Static optimization (OpenSim's standard analysis) on the human FMU's own model: at each sample, the
+activations that minimise sum(u^2) while the muscles make the joint torques the motion needs.
+
+At each sample, with the plant of master/paper/human_plant.py (the same MuJoCo model, payload, joint
+damping, scapulothoracic contact and hand wrenches as the FMU) and the muscle law of
+master/paper/muscle.py (F_M = u Psi + passive, Psi from the force-length-velocity curves at the
+recorded fibre length and speed)::
+
+    minimise   sum_i u_i^2 + sum_j (r_j / r_0)^2
+    subject to J_M^T (u Psi + passive) + r = tau_required,   0 <= u <= 1
+
+r are reserve torques, one per joint, at a high cost (r_0 = RESERVE_TORQUE): they keep the problem
+feasible where the muscles cannot make the torque, and where |r| exceeds r_0 (a reserve there costs more
+than a fully active muscle) the static optimum reports them as needed. Eliminating r leaves a
+bounded linear least-squares problem, solved exactly by scipy's BVLS.
+
+Accelerations are the recorded velocities differentiated in time. The effort ξ_i = ∫ u_i dt is the
+FMU's own output xi (eq. 16) computed the same way (trapezoid), so it compares with the controller's.
+
+``exocosim static-opt RESULTS [--out DIR]`` writes ``static_optimization.csv`` (per sample: u of each
+muscle, the reserve torque of each joint) and ``static_optimization_effort.csv`` (per muscle: ξ of the
+static optimum and of the controller, and the correlation of their activations over time).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import lsq_linear
+
+from master.errors import UsageError
+from master.paper import topology
+from master.paper.human_plant import HumanPlant, PlantState
+
+RESERVE_TORQUE = 0.01  # N m: r_0, a reserve of this size costs as much as one fully active muscle
+HUMAN = "human"        # the human FMU's instance name (as in Fig. 4)
+HAND_INPUTS = ("F_Hc", "F_hand")
+EXIT_OK, EXIT_USAGE = 0, 2
+
+
+def solve(state: PlantState, reserve_torque: float = RESERVE_TORQUE) -> tuple[np.ndarray, np.ndarray]:
+    """The activations u (one per muscle) and reserve torques r (one per joint) of one sample.
+
+    ===============  ==================================================================
+    state            the plant at the sample (master.paper.human_plant.HumanPlant.at)
+    reserve_torque   r_0 [N m]: the reserves' cost is (r / r_0)^2
+    ===============  ==================================================================
+    """
+    active = state.J_M.T * state.capacity.psi               # joints x muscles: torque per unit u
+    target = state.tau_required - state.J_M.T @ state.capacity.passive
+    muscles = active.shape[1]
+    # sum u^2 + |target - active u|^2 / r_0^2, with r = target - active u
+    A = np.vstack([active / reserve_torque, np.eye(muscles)])
+    b = np.concatenate([target / reserve_torque, np.zeros(muscles)])
+    u = np.clip(lsq_linear(A, b, bounds=(0.0, 1.0), method="bvls").x, 0.0, 1.0)  # BVLS may round below 0
+    return u, target - active @ u
+
+
+@dataclass
+class StaticOptimum:
+    """The static optimum of a motion: activations and reserves over time."""
+
+    time: np.ndarray          # [s]
+    u: np.ndarray             # samples x muscles
+    reserve: np.ndarray       # samples x joints [N m]
+    muscle_names: list[str]
+    joint_names: list[str]
+
+    def effort(self) -> np.ndarray:
+        """ξ_i = ∫ u_i dt per muscle [s] (eq. 16, trapezoid as the FMU integrates it)."""
+        if self.time.size < 2:
+            return np.zeros(self.u.shape[1])
+        return np.trapezoid(self.u, self.time, axis=0)
+
+    def reserves_needed(self, reserve_torque: float = RESERVE_TORQUE) -> dict[str, float]:
+        """Per joint whose reserve exceeds r_0 anywhere: the share of the samples where it does."""
+        over = np.abs(self.reserve) > reserve_torque
+        return {name: float(over[:, j].mean()) for j, name in enumerate(self.joint_names) if over[:, j].any()}
+
+
+def optimize(plant: HumanPlant, time: np.ndarray, q: np.ndarray, qd: np.ndarray, wrench: np.ndarray,
+             qdd: np.ndarray | None = None) -> StaticOptimum:
+    """The static optimum of a motion.
+
+    ======  ======================================================================
+    plant   the human's plant with the run's parameters
+    time    sample times [s]
+    q, qd   joint angles [rad] and velocities [rad/s] (samples x joints)
+    wrench  the wrench on the hand H_c, force [N] and moment about H_c [N m], world
+            (samples x 6): F_Hc + F_hand of the FMU
+    qdd     accelerations [rad/s^2]; default: qd differentiated in time
+    ======  ======================================================================
+    """
+    if qdd is None:
+        qdd = np.gradient(qd, time, axis=0) if time.size > 1 else np.zeros_like(qd)
+    solutions = [solve(plant.at(q[k], qd[k], qdd[k], wrench[k])) for k in range(time.size)]
+    u = np.array([s[0] for s in solutions]).reshape(time.size, len(plant.muscle_names))
+    reserve = np.array([s[1] for s in solutions]).reshape(time.size, len(plant.joint_names))
+    return StaticOptimum(time, u, reserve, plant.muscle_names, plant.joint_names)
+
+
+def equilibrium(parameters: dict[str, Any], q: np.ndarray, wrench: np.ndarray | None = None) -> StaticOptimum:
+    """The static optimum that holds the posture q at rest: gravity, the payload and the hand wrench."""
+    plant = HumanPlant(parameters)
+    zero = np.zeros((1, len(q)))
+    hand = np.zeros((1, 6)) if wrench is None else np.asarray(wrench, float).reshape(1, 6)
+    return optimize(plant, np.zeros(1), np.asarray(q, float).reshape(1, -1), zero, hand, qdd=zero)
+
+
+# ---- from a run's results ---------------------------------------------------------------------------
+
+def _scenario(result) -> dict:
+    scenario = result.scenario
+    return scenario.model_dump(mode="json", by_alias=True) if hasattr(scenario, "model_dump") else scenario
+
+
+def _recorded(result, name: str) -> bool:
+    return any(c == name or c.startswith(name + "[") for c in result.frame.columns)
+
+
+def _source(scenario: dict, target: str) -> str | None:
+    """What feeds the input ``target``: the scenario's connections, or Fig. 4's where it has none."""
+    given = scenario.get("connections")
+    if given is None:
+        links = [(l.source, l.target) for l in topology.present(topology.CONNECTIONS, set(scenario["fmus"]))]
+    else:
+        links = [(c["from"], c["to"]) for c in given]
+    return next((source for source, to in links if to == target), None)
+
+
+def hand_wrench(result) -> np.ndarray:
+    """F_Hc + F_hand on the hand over the run (samples x 6): recorded, or from the recorded output that
+    feeds them, or their constant value."""
+    scenario = _scenario(result)
+    rows = len(result.frame)
+    total = np.zeros((rows, 6))
+    for name in HAND_INPUTS:
+        target = f"{HUMAN}.{name}"
+        source = target if _recorded(result, target) else _source(scenario, target)
+        if source is not None:
+            if not _recorded(result, source):
+                raise UsageError(f"{target} comes from {source}, which the run did not record: record it "
+                                 "to compute the static optimum")
+            total += result.vector(source)
+        else:
+            total += np.asarray(scenario.get("parameters", {}).get(HUMAN, {}).get(name, np.zeros(6)), float)
+    return total
+
+
+def from_result(result) -> StaticOptimum:
+    """The static optimum of a run's recorded motion (human.q_H, human.qd_H) and hand wrenches."""
+    scenario = _scenario(result)
+    if HUMAN not in scenario.get("fmus", {}):
+        raise UsageError(f"the run has no FMU instance {HUMAN!r}: nothing to optimize")
+    for name in ("q_H", "qd_H"):
+        if not _recorded(result, f"{HUMAN}.{name}"):
+            raise UsageError(f"the run did not record {HUMAN}.{name}: record it to compute the static optimum")
+    plant = HumanPlant(scenario.get("parameters", {}).get(HUMAN, {}))
+    time = result.frame["time"].to_numpy()
+    return optimize(plant, time, result.vector(f"{HUMAN}.q_H"), result.vector(f"{HUMAN}.qd_H"),
+                    hand_wrench(result))
+
+
+def correlation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Pearson's correlation over time of each column of a with the same column of b (NaN where either
+    does not vary)."""
+    da, db = a - a.mean(axis=0), b - b.mean(axis=0)
+    norm = np.sqrt((da * da).sum(axis=0) * (db * db).sum(axis=0))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(norm > 0, (da * db).sum(axis=0) / np.where(norm > 0, norm, 1), np.nan)
+
+
+def effort_table(optimum: StaticOptimum, result) -> pd.DataFrame:
+    """Per muscle: ξ of the static optimum, and where the run recorded them the controller's ξ
+    (its last human.xi) and the correlation of its u with the optimum's over time."""
+    table = pd.DataFrame({"muscle": optimum.muscle_names, "xi_static": optimum.effort(),
+                          "peak_u_static": optimum.u.max(axis=0)})
+    if _recorded(result, f"{HUMAN}.u"):
+        u = result.vector(f"{HUMAN}.u")
+        table["xi_controller"] = np.trapezoid(u, optimum.time, axis=0) if optimum.time.size > 1 else 0.0
+        table["correlation"] = correlation(u, optimum.u)
+    return table
+
+
+def write(optimum: StaticOptimum, result, out_dir: Path) -> list[Path]:
+    """``static_optimization.csv`` and ``static_optimization_effort.csv`` in out_dir."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    samples = pd.DataFrame(optimum.u, columns=[f"u.{name}" for name in optimum.muscle_names])
+    samples.insert(0, "time", optimum.time)
+    reserves = pd.DataFrame(optimum.reserve, columns=[f"reserve.{name}" for name in optimum.joint_names])
+    paths = [out_dir / "static_optimization.csv", out_dir / "static_optimization_effort.csv"]
+    pd.concat([samples, reserves], axis=1).to_csv(paths[0], index=False, float_format="%.6g")
+    effort_table(optimum, result).to_csv(paths[1], index=False, float_format="%.6g")
+    return paths
+
+
+# ---- the command --------------------------------------------------------------------------------------
+
+def static_opt_command(args: argparse.Namespace) -> int:
+    """Run ``exocosim static-opt``; returns the exit code."""
+    from master.cosim import results
+
+    try:
+        result = results.load(args.results)
+        optimum = from_result(result)
+        paths = write(optimum, result, args.out or args.results.parent)
+    except (UsageError, OSError) as error:
+        print(f"exocosim static-opt: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    effort = optimum.effort()
+    top = np.argsort(effort)[::-1][:5]
+    print(f"static optimum of {optimum.time.size} samples: total effort {effort.sum():.2f} s; most loaded: "
+          + ", ".join(f"{optimum.muscle_names[i]} {effort[i]:.2f} s" for i in top))
+    needed = optimum.reserves_needed()
+    print("reserves needed (share of samples): " + (", ".join(f"{k} {v:.0%}" for k, v in needed.items())
+                                                    if needed else "none"))
+    for path in paths:
+        print(f"written: {path}")
+    return EXIT_OK
