@@ -7,6 +7,9 @@ PNG figures equivalent to the paper's (Kuehn et al. 2018):
 - ``fig09_latent_tracking.png``: q_L desired and simulated, the drilling windows shaded, the process wrench;
 - ``fig10_muscle_effort.png``: ξ per muscle for the assistance / process combinations (eq. 16);
 - ``fig11_joint_angles.png``: the 12 joint angles of the demonstration, latent and joint-space control;
+- ``fig10_static_optimum.png``, beside Fig. 10: the controller's ξ per muscle against the static
+  optimum's of the same motion (master/paper/static_optimization.py) and the correlation of their
+  activations over time, for the runs of Fig. 10 that recorded human.q_H, human.qd_H and human.u;
 
 and ``summary.md`` with the numbers. Each figure is drawn from those of the given runs it needs
 (master/analysis.py recognises them), so a single latent-control run already gives Fig. 8, 9, 10, 11.
@@ -23,11 +26,13 @@ import matplotlib
 matplotlib.use("Agg")  # files only, no display
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 
 from master.paper import analysis  # noqa: E402
 from master.paper.analysis import AnalysisError, Run  # noqa: E402
 from master.paper.demonstration import DEFAULT_MODEL, SYNERGY_FILE  # noqa: E402
 from master.paper.synergies import Synergies  # noqa: E402
+from master.errors import UsageError  # noqa: E402
 
 PAPER_K_T = 5000.0                  # N/m, the paper's translational coupling stiffness (Fig. 6)
 PAPER_K_R = np.degrees(2860.0)      # N m/rad: 2.86 kN m/deg, its rotational stiffness
@@ -195,6 +200,53 @@ def figure_effort(cases: dict[tuple[bool, bool], Run], path: Path) -> Path:
     return _save(fig, path)
 
 
+def static_optima(cases: dict[tuple[bool, bool], Run]) -> dict[tuple[bool, bool], pd.DataFrame]:
+    """Per Fig. 10 run that recorded the motion and u: the effort table of its static optimum
+    (master.paper.static_optimization.effort_table), with the reserves it needed as ``reserves``."""
+    from master.paper import static_optimization
+
+    tables = {}
+    for key, run in cases.items():
+        if not all(f"{name}[1]" in run.frame for name in ("human.q_H", "human.qd_H", "human.u")):
+            continue
+        try:
+            optimum = static_optimization.from_result(run.result)
+        except UsageError:  # e.g. a wrench on the hand that the run did not record
+            continue
+        table = static_optimization.effort_table(optimum, run.result)
+        table.attrs["reserves"] = optimum.reserves_needed()
+        tables[key] = table
+    return tables
+
+
+def figure_static_optimum(tables: dict[tuple[bool, bool], pd.DataFrame], path: Path) -> Path:
+    """Beside Fig. 10: per muscle, the controller's ξ and the static optimum's, and their correlation
+    over time, one row of panels per run."""
+    keys = [key for key in EFFORT_CASES if key in tables]
+    fig, axes = plt.subplots(len(keys), 2, figsize=(20, 4.2 * len(keys)), squeeze=False,
+                             gridspec_kw={"width_ratios": [3, 1.2]})
+    for row, key in zip(axes, keys):
+        table, (label, colour) = tables[key], EFFORT_CASES[key]
+        x = np.arange(len(table))
+        row[0].bar(x - 0.2, table["xi_controller"], 0.4, color=colour,
+                   label=f"controller: total {table['xi_controller'].sum():.1f} s")
+        row[0].bar(x + 0.2, table["xi_static"], 0.4, color="0.5",
+                   label=f"static optimum: total {table['xi_static'].sum():.1f} s")
+        row[0].set_xticks(x, table["muscle"], rotation=70, ha="right", fontsize=7)
+        row[0].set(ylabel="ξ = ∫ u dt [s]", title=label, xlim=(-0.6, len(table) - 0.4))
+        row[0].legend(fontsize=8)
+        row[0].grid(True, axis="y", alpha=0.3)
+        row[1].barh(x, table["correlation"].fillna(0.0), color=colour)
+        row[1].set_yticks(x, table["muscle"], fontsize=6)
+        row[1].invert_yaxis()
+        row[1].set(xlim=(-1, 1), xlabel="correlation of u over time", title="controller vs static optimum")
+        row[1].grid(True, axis="x", alpha=0.3)
+    fig.suptitle("Muscle effort of the controller against the static optimum of the same motion "
+                 "(min Σu², same model)")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
 def figure_joints(controllers: dict[str, Run], joints: list[str], path: Path) -> Path:
     """Fig. 11: the 12 joint angles, demonstrated and under each controller."""
     reference = next(iter(controllers.values()))
@@ -227,8 +279,9 @@ def _table(header: list[str], rows: list[list[str]]) -> list[str]:
     return lines + ["| " + " | ".join(row) + " |" for row in rows]
 
 
-def summary(runs: list[Run], failed: list[Run], synergies: Synergies | None) -> str:
-    """The summary markdown: synergies, tracking, effort and the coupling."""
+def summary(runs: list[Run], failed: list[Run], synergies: Synergies | None,
+            static: dict[tuple[bool, bool], pd.DataFrame] | None = None) -> str:
+    """The summary markdown: synergies, tracking, effort (and its static optimum) and the coupling."""
     lines = ["# Drilling study: summary", ""]
     if failed:
         lines += ["**Runs that did not complete** (left out below):", ""]
@@ -240,7 +293,7 @@ def summary(runs: list[Run], failed: list[Run], synergies: Synergies | None) -> 
                   f"joint variance (threshold {100 * synergies.threshold:g} %); RMS reconstruction "
                   f"error {np.degrees(synergies.rmse[s - 1]):.3f} deg. The paper finds s = 2.", ""]
     return "\n".join(lines + _tracking_section(runs, synergies) + _effort_section(runs)
-                     + _coupling_section(runs)) + "\n"
+                     + _static_optimum_section(static) + _coupling_section(runs)) + "\n"
 
 
 def _tracking_section(runs: list[Run], synergies: Synergies | None) -> list[str]:
@@ -289,6 +342,38 @@ def _effort_section(runs: list[Run]) -> list[str]:
                     *_table(["muscle"] + [EFFORT_CASES[k][0] for k in cases], rows), ""]
 
 
+DEPARTURES = 5  # muscles listed where the controller departs most from the static optimum
+
+
+def _shares(reserves: dict[str, float]) -> str:
+    return ", ".join(f"{joint} ({100 * share:.1f} % of the samples)" for joint, share in reserves.items())
+
+
+def _static_optimum_section(static: dict[tuple[bool, bool], pd.DataFrame] | None) -> list[str]:
+    if not static:
+        return []
+    rows, lines = [], []
+    for key, table in static.items():
+        across = np.corrcoef(table["xi_controller"], table["xi_static"])[0, 1]
+        rows.append([EFFORT_CASES[key][0], f"{table['xi_controller'].sum():.2f}",
+                     f"{table['xi_static'].sum():.2f}", f"{across:.2f}",
+                     f"{np.nanmedian(table['correlation']):.2f}"])
+        excess = (table["xi_controller"] - table["xi_static"]).to_numpy()
+        order = np.argsort(-np.abs(excess))[:DEPARTURES]
+        departures = ", ".join(f"{table['muscle'][i]} {excess[i]:+.2f} s" for i in order)
+        reserves = table.attrs.get("reserves") or {}
+        lines.append(f"- {EFFORT_CASES[key][0]}: the controller departs most at {departures} "
+                     "(controller minus static optimum)"
+                     + (f"; the static optimum needs reserves at {_shares(reserves)}" if reserves else "")
+                     + ".")
+    return ["## Static optimum of the same motion (beside Fig. 10)", "",
+            "The activations with the least Σu² that make the joint torques of the recorded motion on "
+            "the same model (`exocosim static-opt`); ξ as eq. (16).", "",
+            *_table(["configuration", "ξ controller [s]", "ξ static optimum [s]",
+                     "correlation of ξ across muscles", "median correlation of u over time"], rows),
+            "", *lines, ""]
+
+
 def _coupling_section(runs: list[Run]) -> list[str]:
     coupled = [r for r in runs if "coupling.r[1]" in r.frame and "coupling.F_Hc[1]" in r.frame]
     if not coupled:
@@ -335,8 +420,11 @@ def report(paths: list[Path], out_dir: Path) -> list[Path]:
         written.append(figure_pca(synergies, out_dir / "fig08_pca.png"))
         written.append(figure_latent_tracking(main, synergies.s, out_dir / "fig09_latent_tracking.png"))
     cases = effort_cases(runs)
+    static = static_optima(cases)
     if cases:
         written.append(figure_effort(cases, out_dir / "fig10_muscle_effort.png"))
+    if static:
+        written.append(figure_static_optimum(static, out_dir / "fig10_static_optimum.png"))
     if main:
         controllers = {"latent": main}
         joint = pick(runs, "joint", main.exoskeleton, main.process)
@@ -344,7 +432,7 @@ def report(paths: list[Path], out_dir: Path) -> list[Path]:
             controllers["joint"] = joint
         written.append(figure_joints(controllers, synergies.joints, out_dir / "fig11_joint_angles.png"))
     summary_path = out_dir / "summary.md"
-    summary_path.write_text(summary(runs, failed, synergies))
+    summary_path.write_text(summary(runs, failed, synergies, static))
     return written + [summary_path]
 
 

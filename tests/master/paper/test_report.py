@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import matplotlib.image
+import numpy as np
+import pandas as pd
 import pytest
 
 from master.paper import report
@@ -60,3 +62,21 @@ def test_a_non_monotonic_sweep_and_a_failed_run_are_reported(tmp_path):
     assert "does NOT fall monotonically" in text
     assert "- broken: failed: diverged" in text
     assert not (tmp_path / "out" / "fig09_latent_tracking.png").exists()  # only a failed latent run
+
+
+def test_static_optimum_beside_fig10_states_where_the_controller_departs(tmp_path):
+    names = [f"m{i}" for i in range(42)]
+    xi_static = np.linspace(0.0, 4.1, 42)
+    xi_controller = xi_static.copy()
+    xi_controller[7] += 3.0    # the largest departure
+    xi_controller[20] -= 1.5   # the second
+    table = pd.DataFrame({"muscle": names, "xi_static": xi_static, "peak_u_static": 0.5,
+                          "xi_controller": xi_controller, "correlation": np.full(42, 0.8)})
+    table.attrs["reserves"] = {"AC_y": 0.25}
+    static = {(True, True): table}
+    text = report.summary([], [], None, static)
+    assert "m7 +3.00 s, m20 -1.50 s" in text
+    assert "AC_y (25.0 % of the samples)" in text
+    assert f"| {xi_controller.sum():.2f} | {xi_static.sum():.2f} |" in text
+    path = report.figure_static_optimum(static, tmp_path / "fig.png")
+    assert matplotlib.image.imread(path).shape[1] > 600
