@@ -19,20 +19,18 @@ for the scenario file (docs/human_fmu.md, "Starting at rest").
 from __future__ import annotations
 
 import argparse
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from master.errors import ExocosimError, UsageError
+from master.errors import EXIT_OK, RunFailure, UsageError
 from master.paper.static_optimization import HUMAN, StaticOptimum, equilibrium as static_equilibrium
 
 SETTLE_TIME = 2.0      # s: the controlled human settles well within this (docs/human_fmu.md)
 SETTLED_SPEED = 1e-4   # rad/s: the largest joint speed accepted as at rest
 CONTROLLED = ("latent", "joint")
-EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 # The human FMU's default q_H0 (fmu_sources/human/model.yaml), for a scenario that does not set it.
 HUMAN_HOME = [-0.596228, 0.140103, 0.514755, 0.929338, -0.0686358, -0.190271, 0.93, 0.4, -0.84, 1.47,
               0.83, -0.3]
@@ -64,19 +62,18 @@ def _first_values(table) -> dict[str, list[float]]:
 
 def _settle(parameters: dict, q_H0: np.ndarray, u_0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The human FMU alone under its controller, from (q_H0, u_0), after SETTLE_TIME."""
-    from master.cosim import scenario as scenarios
-    from master.cosim import simulation
+    from master.cosim import binding, scenario as scenarios, simulation
 
     human = {**parameters, "q_H0": [float(v) for v in q_H0], "u_0": [float(v) for v in u_0]}
     alone = scenarios.Scenario.model_validate({
         "fmus": {HUMAN: HUMAN}, "parameters": {HUMAN: human}, "stop": SETTLE_TIME, "step": 1e-3,
         "record": {"interval": 0.01, "variables": [f"{HUMAN}.q_H", f"{HUMAN}.qd_H", f"{HUMAN}.u"]}})
-    result = simulation.run(scenarios.bind(alone))
+    result = simulation.run(binding.bind(alone))
     if not result.completed:
-        raise ExocosimError(f"the human alone did not settle: {result.message}")
+        raise RunFailure(f"the human alone did not settle: {result.message}")
     speed = np.abs(result.vector(f"{HUMAN}.qd_H")[-1]).max()
     if speed > SETTLED_SPEED:
-        raise ExocosimError(f"the human alone still moves at {speed:.2g} rad/s after {SETTLE_TIME} s")
+        raise RunFailure(f"the human alone still moves at {speed:.2g} rad/s after {SETTLE_TIME} s")
     return result.vector(f"{HUMAN}.q_H")[-1], np.clip(result.vector(f"{HUMAN}.u")[-1], 0.0, 1.0)
 
 
@@ -115,16 +112,16 @@ def fragment(state: InitialState) -> str:
 
 
 
-def equilibrium_command(args: argparse.Namespace) -> int:
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``exocosim equilibrium``."""
+    parser.add_argument("scenario", type=Path)
+    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a parameter or a scenario key, as for run")
+
+
+def command(args: argparse.Namespace) -> int:
     """Run ``exocosim equilibrium``; returns the exit code."""
-    try:
-        state = initial_state(args.scenario, args.overrides)
-    except UsageError as error:
-        print(f"exocosim equilibrium: {error}", file=sys.stderr)
-        return EXIT_USAGE
-    except ExocosimError as error:
-        print(f"exocosim equilibrium: {error}", file=sys.stderr)
-        return EXIT_FAILURE
+    state = initial_state(args.scenario, args.overrides)
     static = state.static
     loads = np.argsort(static.u[0])[::-1][:6]
     print("# static optimum at q_H0: " + ", ".join(f"{static.muscle_names[i]} {static.u[0][i]:.2f}"

@@ -25,7 +25,6 @@ static optimum and of the controller, and the correlation of their activations o
 from __future__ import annotations
 
 import argparse
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -34,14 +33,14 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import lsq_linear
 
-from master.errors import UsageError
+from master.cosim.scenario import Connection
+from master.errors import EXIT_OK, UsageError
 from master.paper import topology
 from master.paper.human_plant import HumanPlant, PlantState
 
 RESERVE_TORQUE = 0.01  # N m: r_0, a reserve of this size costs as much as one fully active muscle
 HUMAN = "human"        # the human FMU's instance name (as in Fig. 4)
 HAND_INPUTS = ("F_Hc", "F_hand")
-EXIT_OK, EXIT_USAGE = 0, 2
 
 
 def solve(state: PlantState, reserve_torque: float = RESERVE_TORQUE) -> tuple[np.ndarray, np.ndarray]:
@@ -125,13 +124,16 @@ def _recorded(result, name: str) -> bool:
 
 
 def _source(scenario: dict, target: str) -> str | None:
-    """What feeds the input ``target``: the scenario's connections, or Fig. 4's where it has none."""
+    """What feeds the input ``target``: the scenario's connections, or its system template's where it
+    states none (as master.cosim.binding wires them)."""
     given = scenario.get("connections")
-    if given is None:
-        links = [(l.source, l.target) for l in topology.present(topology.CONNECTIONS, set(scenario["fmus"]))]
+    if given is not None:
+        links = [Connection.model_validate(c) for c in given]
+    elif scenario.get("system") in topology.TEMPLATES:
+        links = topology.TEMPLATES[scenario["system"]].connections_among(set(scenario["fmus"]))
     else:
-        links = [(c["from"], c["to"]) for c in given]
-    return next((source for source, to in links if to == target), None)
+        links = []
+    return next((link.source for link in links if link.target == target), None)
 
 
 def hand_wrench(result) -> np.ndarray:
@@ -202,23 +204,29 @@ def write(optimum: StaticOptimum, result, out_dir: Path) -> list[Path]:
 
 # ---- the command --------------------------------------------------------------------------------------
 
-def static_opt_command(args: argparse.Namespace) -> int:
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``exocosim static-opt``."""
+    parser.add_argument("results", type=Path, help="a run's result file (.csv or .parquet)")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="folder of the CSV files (default: the result file's)")
+
+
+def command(args: argparse.Namespace) -> int:
     """Run ``exocosim static-opt``; returns the exit code."""
     from master.cosim import results
 
+    result = results.load(args.results)
+    optimum = from_result(result)
     try:
-        result = results.load(args.results)
-        optimum = from_result(result)
         paths = write(optimum, result, args.out or args.results.parent)
-    except (UsageError, OSError) as error:
-        print(f"exocosim static-opt: {error}", file=sys.stderr)
-        return EXIT_USAGE
+    except OSError as error:
+        raise UsageError(f"cannot write the static optimum: {error}") from None
     effort = optimum.effort()
     top = np.argsort(effort)[::-1][:5]
     print(f"static optimum of {optimum.time.size} samples: total effort {effort.sum():.2f} s; most loaded: "
           + ", ".join(f"{optimum.muscle_names[i]} {effort[i]:.2f} s" for i in top))
     needed = optimum.reserves_needed()
-    print("reserves needed (share of samples): " + (", ".join(f"{k} {v:.0%}" for k, v in needed.items())
+    print("reserves needed (share of samples): " + (", ".join(f"{k} {100 * v:.1f} %" for k, v in needed.items())
                                                     if needed else "none"))
     for path in paths:
         print(f"written: {path}")
