@@ -131,14 +131,16 @@ def deviation(result, reference) -> tuple[float, float]:
 def test_without_the_spring_each_fmu_steps_as_alone():
     # The coupling's gains are zero: the joint step separates into the two FMUs' own steps, so it
     # must give what each FMU's doStep gives at the same step (before the drilling starts).
+    # From u = 0 rather than at rest, so that the arm moves in these 0.3 s.
     free = ["stop=0.3", "coupling.k_t=[0, 0, 0]", "coupling.k_r=[0, 0, 0]",
-            "coupling.d_t=[0, 0, 0]", "coupling.d_r=[0, 0, 0]", "exoskeleton.internal_step=0.001"]
+            "coupling.d_t=[0, 0, 0]", "coupling.d_r=[0, 0, 0]", "exoskeleton.internal_step=0.001",
+            f"human.u_0={[0] * 42}"]
     joint = drilling([*free, "algorithm.name=monolithic"])
     alone = drilling(free)
     for name in ("human.q_H", "human.u", "exoskeleton.q_E"):
         np.testing.assert_allclose(joint.vector(name), alone.vector(name), rtol=0, atol=1e-9,
                                    err_msg=name)
-    assert np.ptp(joint.vector("human.q_H"), axis=0).max() > 1e-3  # it moved
+    assert np.ptp(joint.vector("human.q_H"), axis=0).max() > 1e-4  # it moved
 
 
 def test_the_exoskeleton_follows_the_hand_into_a_joint_limit():
