@@ -41,6 +41,9 @@ from master.paper.human_plant import HumanPlant, PlantState
 RESERVE_TORQUE = 0.01  # N m: r_0, a reserve of this size costs as much as one fully active muscle
 HUMAN = "human"        # the human FMU's instance name (as in Fig. 4)
 HAND_INPUTS = ("F_Hc", "F_hand")
+# An input whose port reports the mean wrench it applied over each step (the implicit change within
+# the step included): that output, where recorded, is what acted on the hand.
+APPLIED = {"F_Hc": "F_Hc_applied"}
 
 
 def solve(state: PlantState, reserve_torque: float = RESERVE_TORQUE) -> tuple[np.ndarray, np.ndarray]:
@@ -137,14 +140,16 @@ def _source(scenario: dict, target: str) -> str | None:
 
 
 def hand_wrench(result) -> np.ndarray:
-    """F_Hc + F_hand on the hand over the run (samples x 6): recorded, or from the recorded output that
-    feeds them, or their constant value."""
+    """F_Hc + F_hand on the hand over the run (samples x 6): the wrench the port applied, the recorded
+    input, the recorded output that feeds it, or its constant value, whichever comes first."""
     scenario = _scenario(result)
     rows = len(result.frame)
     total = np.zeros((rows, 6))
     for name in HAND_INPUTS:
         target = f"{HUMAN}.{name}"
-        source = target if _recorded(result, target) else _source(scenario, target)
+        candidates = ([f"{HUMAN}.{APPLIED[name]}"] if name in APPLIED else []) + [target]
+        recorded = [n for n in candidates if _recorded(result, n)]
+        source = recorded[0] if recorded else _source(scenario, target)
         if source is not None:
             if not _recorded(result, source):
                 raise UsageError(f"{target} comes from {source}, which the run did not record: record it "

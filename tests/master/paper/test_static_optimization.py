@@ -122,3 +122,25 @@ def test_drilling_without_exoskeleton_loads_the_shoulder_flexors_more():
     with_exo = optimum["drilling"].effort()[index].sum()
     without = optimum["drilling_without_exoskeleton"].effort()[index].sum()
     assert without > 2 * with_exo
+
+
+def recorded(columns: dict, scenario: dict):
+    import pandas as pd
+    from master.cosim import results
+    data = {"time": [0.0, 0.01]}
+    for name, row in columns.items():
+        data.update({f"{name}[{i + 1}]": [v, v] for i, v in enumerate(row)})
+    return results.Result(frame=pd.DataFrame(data), scenario=scenario, fmus={}, statistics={})
+
+
+def test_the_hand_wrench_comes_from_what_feeds_the_human():
+    paper = {"system": "paper", "fmus": {"human": "human", "coupling": "coupling"}}
+    coupling = recorded({"coupling.F_Hc": [1, 2, 3, 4, 5, 6]}, paper)
+    assert so.hand_wrench(coupling)[0] == pytest.approx([1, 2, 3, 4, 5, 6])
+    tool = {"fmus": {"human": "human", "process": "process"},
+            "connections": [{"from": "process.F_Ee", "to": "human.F_hand"}],
+            "parameters": {"human": {"F_Hc": [0, 0, -1, 0, 0, 0]}}}
+    process = recorded({"process.F_Ee": [10, 0, 0, 0, 0, 1]}, tool)
+    assert so.hand_wrench(process)[1] == pytest.approx([10, 0, -1, 0, 0, 1])
+    with pytest.raises(master.UsageError, match="coupling.F_Hc, which the run did not record"):
+        so.hand_wrench(recorded({}, paper))
