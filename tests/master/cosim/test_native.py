@@ -19,8 +19,10 @@ from tests.master.conftest import two_mass
 
 ROOT = Path(__file__).resolve().parents[3]
 DRILLING = ROOT / "scenarios" / "drilling.yaml"
+# From u = 0 rather than at rest, so that the arm moves in these 0.3 s.
 DRILLING_SHORT = ["stop=0.3", "record.interval=0.01", "record.variables=[human.q_H, "
-                  "human.hand_pose, exoskeleton.q_E, coupling.F_Hc, process.F_Ee]"]
+                  "human.hand_pose, exoskeleton.q_E, coupling.F_Hc, process.F_Ee]",
+                  f"human.u_0={[0] * 42}"]
 SAME_STATISTICS = ("steps", "iterations_total", "iterations_max", "simulated_time", "step_min",
                    "step_max")
 
