@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from master.errors import EXIT_OK, RunFailure, UsageError
-from master.paper.static_optimization import HUMAN, StaticOptimum, equilibrium as static_equilibrium
+from master.paper.static_optimization import HUMAN, StaticOptimum, at_rest
 
 SETTLE_TIME = 2.0      # s: the controlled human settles well within this (docs/human_fmu.md)
 SETTLED_SPEED = 1e-4   # rad/s: the largest joint speed accepted as at rest
@@ -93,7 +93,7 @@ def initial_state(path: Path, overrides: list[str] = ()) -> InitialState:
     parameters = {k: v for k, v in (loaded.parameters.get(HUMAN) or {}).items() if k not in ("u_0",)}
     q_H0 = np.asarray(parameters.get("q_H0", HUMAN_HOME), dtype=float)
     wrench = sum(np.asarray(parameters.get(name, np.zeros(6)), float) for name in ("F_Hc", "F_hand"))
-    static = static_equilibrium(parameters, q_H0, wrench)
+    static = at_rest(parameters, q_H0, wrench)
     if parameters.get("mode", "latent") not in CONTROLLED:
         return InitialState(q_H0, static.u[0], q_H0, static, settled=False)
     for table in (loaded.tables or {}).values():

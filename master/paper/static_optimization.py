@@ -107,7 +107,7 @@ def optimize(plant: HumanPlant, time: np.ndarray, q: np.ndarray, qd: np.ndarray,
     return StaticOptimum(time, u, reserve, plant.muscle_names, plant.joint_names)
 
 
-def equilibrium(parameters: dict[str, Any], q: np.ndarray, wrench: np.ndarray | None = None) -> StaticOptimum:
+def at_rest(parameters: dict[str, Any], q: np.ndarray, wrench: np.ndarray | None = None) -> StaticOptimum:
     """The static optimum that holds the posture q at rest: gravity, the payload and the hand wrench."""
     plant = HumanPlant(parameters)
     zero = np.zeros((1, len(q)))

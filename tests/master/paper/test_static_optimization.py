@@ -76,7 +76,7 @@ def test_muscle_law_and_inverse_dynamics_match_the_fmu(tmp_path):
 
 def test_static_optimum_holds_the_posture_in_the_fmu(tmp_path):
     """The static optimum at rest with the drill, given to the FMU as activations: it stays put."""
-    optimum = so.equilibrium(DRILL, np.array(HOME))
+    optimum = so.at_rest(DRILL, np.array(HOME))
     assert not optimum.reserves_needed()
     result = human_alone(tmp_path, {"mode": "activation", "u_in": optimum.u[0].tolist(), **DRILL}, 0.1)
     moved = np.degrees(np.abs(result.vector("human.q_H") - HOME).max())
@@ -85,7 +85,7 @@ def test_static_optimum_holds_the_posture_in_the_fmu(tmp_path):
 
 def test_the_drill_loads_the_shoulder_flexors():
     """Holding the 4.2 kg drill in front of the shoulder: the shoulder flexors carry more than without."""
-    without, drill = (so.equilibrium(p, np.array(HOME)) for p in ({}, DRILL))
+    without, drill = (so.at_rest(p, np.array(HOME)) for p in ({}, DRILL))
     index = [without.muscle_names.index(n) for n in FLEXORS]
     assert drill.u[0][index].sum() > 2 * without.u[0][index].sum()
 
