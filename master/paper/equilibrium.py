@@ -13,12 +13,14 @@ Two steps, both on the human FMU's own model:
 The hand wrench at the start is zero in the paper's scenarios: the coupling starts relaxed (the
 exoskeleton's handle is placed at the hand) and the process wrench begins later; a scenario that gives
 F_Hc or F_hand a constant value has it included. The command prints the parameters as a YAML fragment
-for the scenario file (docs/human_fmu.md, "Starting at rest").
+for the scenario file, or with ``--write`` replaces the file's own q_H0 and u_0 lines
+(docs/human_fmu.md, "Starting at rest").
 """
 
 from __future__ import annotations
 
 import argparse
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -103,12 +105,31 @@ def initial_state(path: Path, overrides: list[str] = ()) -> InitialState:
     return InitialState(q, u, q_H0, static, settled=True)
 
 
+def _numbers(values: np.ndarray, digits: int) -> str:
+    return "[" + ", ".join(f"{round(v, digits):.{digits}g}" for v in values) + "]"
+
+
+def lines(state: InitialState) -> dict[str, str]:
+    """The YAML values of q_H0 and u_0, by parameter name."""
+    return {"q_H0": _numbers(state.q_H0, 10), "u_0": _numbers(state.u_0, 6)}
+
+
 def fragment(state: InitialState) -> str:
     """The YAML lines that set the initial state in a scenario's ``parameters``."""
-    def numbers(values: np.ndarray, digits: int) -> str:
-        return "[" + ", ".join(f"{round(v, digits):.{digits}g}" for v in values) + "]"
-    return (f"  {HUMAN}:\n    q_H0: {numbers(state.q_H0, 10)}\n"
-            f"    u_0: {numbers(state.u_0, 6)}\n")
+    return f"  {HUMAN}:\n" + "".join(f"    {name}: {value}\n" for name, value in lines(state).items())
+
+
+def write(path: Path, state: InitialState) -> None:
+    """Replace the scenario file's own one-line ``q_H0: [...]`` and ``u_0: [...]`` with the state's
+    (comments and everything else kept)."""
+    text = path.read_text()
+    for name, value in lines(state).items():
+        pattern = re.compile(rf"^(\s*){name}: \[[^\]\n]*\]\s*$", re.M)
+        if len(pattern.findall(text)) != 1:
+            raise UsageError(f"{path}: --write needs exactly one one-line '{name}: [...]' in the file "
+                             "(add the printed fragment to its parameters once)")
+        text = pattern.sub(lambda match: f"{match.group(1)}{name}: {value}", text)
+    path.write_text(text)
 
 
 
@@ -117,6 +138,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", type=Path)
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="NAME=VALUE",
                         help="override a parameter or a scenario key, as for run")
+    parser.add_argument("--write", action="store_true",
+                        help="replace the q_H0 and u_0 lines of the scenario file with the result")
 
 
 def command(args: argparse.Namespace) -> int:
@@ -134,5 +157,9 @@ def command(args: argparse.Namespace) -> int:
         moved = np.degrees(state.q_H0 - state.start)
         print(f"# the controller holds it {np.abs(moved).max():.3f} deg from the scenario's q_H0 (largest: "
               f"{static.joint_names[int(np.argmax(np.abs(moved)))]}), with u up to {state.u_0.max():.2f}")
-    print("parameters:\n" + fragment(state), end="")
+    if args.write:
+        write(args.scenario, state)
+        print(f"written: {args.scenario}")
+    else:
+        print("parameters:\n" + fragment(state), end="")
     return EXIT_OK

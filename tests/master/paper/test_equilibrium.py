@@ -42,3 +42,20 @@ def test_without_a_controller_the_start_is_the_static_optimum():
     assert not state.settled
     assert state.q_H0 == pytest.approx(home)
     assert state.u_0 == pytest.approx(state.static.u[0])
+
+
+def test_write_replaces_the_files_own_lines(tmp_path, capsys):
+    from master import cli
+    home = equilibrium.HUMAN_HOME
+    path = tmp_path / "alone.yaml"
+    path.write_text("# the human alone\nfmus: {human: human}\nparameters:\n  human:\n    mode: activation\n"
+                    f"    q_H0: {home}  \n    u_0: {[0] * 42}\nstop: 0.1\nstep: 0.001\n")
+    assert cli.main(["equilibrium", str(path), "--write"]) == 0
+    written = master.load_scenario(path).parameters["human"]
+    assert path.read_text().startswith("# the human alone\n")
+    assert written["q_H0"] == pytest.approx(home)
+    assert written["u_0"] == pytest.approx(equilibrium.initial_state(path).static.u[0], abs=1e-6)
+    assert max(written["u_0"]) > 0.1
+    path.write_text(path.read_text().replace("    u_0:", "    # u_0:"))
+    assert cli.main(["equilibrium", str(path), "--write"]) == 2
+    assert "--write needs exactly one one-line 'u_0: [...]'" in capsys.readouterr().err
