@@ -18,8 +18,9 @@ parameters:
   # The exoskeleton integrates the coupling spring in internal steps of 0.25 ms: docs/performance.md
   # gives the deviation from the monolithic reference against this step (python benchmarks/run.py).
   exoskeleton: {mode: gravity_compensation, internal_step: 0.00025}
-  # Start at rest (docs/human_fmu.md, "Starting at rest"): the posture and activations at which
-  # the controller holds the arm, written by `exocosim equilibrium scenarios/drilling.yaml --write`.
+  # Start at rest (docs/human_fmu.md, "Starting at rest"): the posture and activations
+  # at which the controller holds the arm; to recompute them:
+  # exocosim equilibrium scenarios/drilling.yaml --write
   human:
     q_H0: [-0.5959314498, 0.139985531, 0.5141941111, 0.9286344574, -0.0681023676, -0.1898567193, 0.9343313224, 0.3964545145, -0.8400802217, 1.469165288, 0.8270428904, -0.3012529676]
     u_0: [0.941367, 0.003788, 0.092632, 0, 0.018852, 0, 0, 0, 0, 0, 0.005935, 0.013327, 0, 0.094801, 0.171279, 0.1759, 0.119592, 0, 0.056398, 0, 0, 1, 0.06643, 0.062836, 0.004636, 0, 0.060764, 0.034249, 0, 0.00417, 0.00088, 0, 0, 0.018973, 0, 0.08923, 0, 0, 0, 0, 0.041094, 0.034438]

@@ -3,8 +3,9 @@
 extends: drilling.yaml
 description: joint-space control, exoskeleton with gravity compensation, process wrench on
 parameters:
-  # Start at rest (docs/human_fmu.md, "Starting at rest"): the posture and activations at which
-  # the controller holds the arm, written by `exocosim equilibrium scenarios/drilling_joint_control.yaml --write`.
+  # Start at rest (docs/human_fmu.md, "Starting at rest"): the posture and activations
+  # at which the controller holds the arm; to recompute them:
+  # exocosim equilibrium scenarios/drilling_joint_control.yaml --write
   human:
     mode: joint
     q_H0: [-0.5959521399, 0.1400473147, 0.5142221184, 0.9286224541, -0.0680624708, -0.1898415991, 0.9310210756, 0.3990896469, -0.8396265864, 1.470083634, 0.8294586747, -0.3005643706]

@@ -12,8 +12,9 @@ parameters:
     payload_mass: 4.2
     payload_inertia: [0.0168, 0.0168, 0.0168]
     payload_offset: [0.03, 0, 0.08]
-    # Start at rest (docs/human_fmu.md, "Starting at rest"): the posture and activations at which
-    # the controller holds the arm, written by `exocosim equilibrium scenarios/drilling_without_exoskeleton.yaml --write`.
+    # Start at rest (docs/human_fmu.md, "Starting at rest"): the posture and activations
+    # at which the controller holds the arm; to recompute them:
+    # exocosim equilibrium scenarios/drilling_without_exoskeleton.yaml --write
     q_H0: [-0.5950241536, 0.1388534327, 0.5055371882, 0.9287699819, -0.0610639162, -0.1878461195, 0.9357215917, 0.3948235415, -0.8359351923, 1.46900869, 0.8261787547, -0.3016002636]
     u_0: [1, 0.075219, 0.436752, 0, 0, 0.079508, 0.17283, 0, 0, 0.321115, 0, 0.058505, 0, 0.325383, 0.613885, 0.690269, 0.703593, 0, 0, 0, 0, 0, 0, 0.104401, 0.242267, 0, 0.03515, 0.289585, 0, 0, 0, 0.010225, 0.382026, 0.070205, 0, 0.230638, 0, 0, 0, 0, 0.096033, 0.084689]
   # process.fmu gives the moment about the bit tip E_e; the hand takes it about H_c:
