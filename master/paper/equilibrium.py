@@ -62,13 +62,14 @@ def _first_values(table) -> dict[str, list[float]]:
     return values
 
 
-def _settle(parameters: dict, q_H0: np.ndarray, u_0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The human FMU alone under its controller, from (q_H0, u_0), after SETTLE_TIME."""
+def _settle(fmu: str, parameters: dict, q_H0: np.ndarray, u_0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The human FMU (the scenario's ``fmu``) alone under its controller, from (q_H0, u_0), after
+    SETTLE_TIME."""
     from master.cosim import binding, scenario as scenarios, simulation
 
     human = {**parameters, "q_H0": [float(v) for v in q_H0], "u_0": [float(v) for v in u_0]}
     alone = scenarios.Scenario.model_validate({
-        "fmus": {HUMAN: HUMAN}, "parameters": {HUMAN: human}, "stop": SETTLE_TIME, "step": 1e-3,
+        "fmus": {HUMAN: fmu}, "parameters": {HUMAN: human}, "stop": SETTLE_TIME, "step": 1e-3,
         "record": {"interval": 0.01, "variables": [f"{HUMAN}.q_H", f"{HUMAN}.qd_H", f"{HUMAN}.u"]}})
     result = simulation.run(binding.bind(alone))
     if not result.completed:
@@ -101,7 +102,7 @@ def initial_state(path: Path, overrides: list[str] = ()) -> InitialState:
     for table in (loaded.tables or {}).values():
         if table is not None:
             parameters.update(_first_values(table))
-    q, u = _settle(parameters, q_H0, static.u[0])
+    q, u = _settle(loaded.fmus[HUMAN], parameters, q_H0, static.u[0])
     return InitialState(q, u, q_H0, static, settled=True)
 
 
