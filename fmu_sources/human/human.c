@@ -11,10 +11,11 @@
  * The activations come from the input, are zero, or are integrated by the muscle-force controller
  * (controller.c) as a state of this FMU, together with the effort ξ = ∫ u dt (eq. 16).
  *
- * The model file resources/human.xml provides: 12 hinge joints in the order of HUMAN_JOINTS,
- * 42 spatial tendons (the muscle elements) whose 6 user numbers are F_max [N], optimal fibre length
- * [m], tendon slack length [m], pennation at optimal length [rad], maximum contraction velocity
- * [optimal lengths/s], passive slack length [optimal lengths], and the sites hand_grip (H_c), TS,
+ * The model file resources/human.xml provides: the hinge joints of JOINT_NAMES and the spatial
+ * tendons (the muscle elements) of MUSCLE_NAMES, in order (both lists from model.yaml), each
+ * tendon with 6 user numbers F_max [N], optimal fibre length [m], tendon slack length [m],
+ * pennation at optimal length [rad], maximum contraction velocity [optimal lengths/s], passive
+ * slack length [optimal lengths]; and the sites hand_grip (H_c), TS,
  * AI, conoid_clavicle, conoid_scapula and thorax_ellipsoid (size = radii). */
 #include <math.h>
 #include <stdlib.h>
@@ -29,14 +30,10 @@
 #define NQ HUMAN_DOF
 #define NM HUMAN_MUSCLES
 
-static const char *const HUMAN_JOINTS[NQ] = {"SC_y", "SC_z", "SC_x", "AC_y",  "AC_z", "AC_x",
-                                             "GH_y", "GH_z", "GH_yy", "EL_x", "PS_y", "RC_x"};
-
-/* Scapulothoracic gliding of the DAS3 real-time model (reference/human_model_facts.md), unless the
+/* Scapulothoracic gliding of the DAS3 real-time model (Chadwick et al. 2014), unless the
  * model file overrides a number with a <custom><numeric> of the same name. DAS3 smooths its
  * dimensionless ellipsoid function with eps = 0.01; near the surface that function is about
- * -2 d / r, so in depth the smoothing is eps r / 2 with r the mean radius (0.7 mm for the DAS3
- * thorax). */
+ * -2 d / r, so in depth the smoothing is eps r / 2 with r the mean radius. */
 static const struct {
     const char *name;
     double value;
@@ -72,7 +69,6 @@ typedef struct {
     ThoraxContact thorax;
     Ligament conoid;
     LatentSpace latent;
-    int warnings[3]; /* MuJoCo's bad qpos/qvel/qacc warning counts seen so far */
     /* mjData's position and velocity quantities belong to the current qpos, qvel: the outputs
      * computed them, and the next step need not do it again. */
     bool kinematics_current;
@@ -112,12 +108,17 @@ static bool check_joints(const Instance *inst, const mjModel *m) {
         return false;
     }
     for (int j = 0; j < NQ; j++) {
-        int id = mj_name2id(m, mjOBJ_JOINT, HUMAN_JOINTS[j]);
+        int id = mj_name2id(m, mjOBJ_JOINT, JOINT_NAMES[j]);
         if (id != j || m->jnt_type[j] != mjJNT_HINGE) {
-            log_error(inst, "human.xml: joint %d must be the hinge %s", j + 1, HUMAN_JOINTS[j]);
+            log_error(inst, "human.xml: joint %d must be the hinge %s", j + 1, JOINT_NAMES[j]);
             return false;
         }
     }
+    for (int i = 0; i < NM; i++)
+        if (mj_name2id(m, mjOBJ_TENDON, MUSCLE_NAMES[i]) != i) {
+            log_error(inst, "human.xml: tendon %d must be the muscle %s", i + 1, MUSCLE_NAMES[i]);
+            return false;
+        }
     return true;
 }
 
@@ -194,6 +195,7 @@ fmi2Status model_instantiate(Instance *inst) {
      * force terms assume MuJoCo's implicitfast step (M + h D_joint). */
     h->mj.m->opt.disableflags |= mjDSBL_CONTACT | mjDSBL_AUTORESET;
     h->mj.m->opt.integrator = mjINT_IMPLICITFAST;
+    h->mj.max_speed = MAX_JOINT_SPEED;
     return fmi2OK;
 }
 
@@ -271,7 +273,6 @@ static void initial_activation(const Instance *inst, double u[NM]) {
 fmi2Status model_initialize(Instance *inst) {
     Human *h = inst->model;
     mjModel *m = h->mj.m;
-    mjData *d = h->mj.d;
     const char *problem = latent_space_init(&h->latent, inst->v.W, inst->v.s, inst->v.q_bar);
     if (problem) {
         log_error(inst, "parameter W: %s", problem);
@@ -280,7 +281,6 @@ fmi2Status model_initialize(Instance *inst) {
     add_payload(inst, h);
     for (int j = 0; j < NQ; j++) m->dof_damping[j] *= inst->v.damping_scale;
     set_initial_posture(inst, h);
-    for (int w = 0; w < 3; w++) h->warnings[w] = d->warning[mjWARN_BADQPOS + w].number;
     memset(h->xi, 0, sizeof h->xi);
     h->limit_work = 0;
     initial_activation(inst, h->u);
@@ -288,7 +288,7 @@ fmi2Status model_initialize(Instance *inst) {
         if (m->jnt_limited[j] && (inst->v.q_H0[j] < m->jnt_range[2 * j] ||
                                   inst->v.q_H0[j] > m->jnt_range[2 * j + 1]))
             log_warning(inst, "q_H0[%d] = %g rad (%s) is outside the joint range [%g, %g]", j + 1,
-                        inst->v.q_H0[j], HUMAN_JOINTS[j], m->jnt_range[2 * j],
+                        inst->v.q_H0[j], JOINT_NAMES[j], m->jnt_range[2 * j],
                         m->jnt_range[2 * j + 1]);
     }
     return fmi2OK;
@@ -416,38 +416,13 @@ static void predict_activation(const Instance *inst, Human *h, double dt) {
 
 /* ---- stepping -------------------------------------------------------------------------------- */
 
-static bool stable(const Instance *inst, Human *h) {
-    const mjData *d = h->mj.d;
-    static const char *const what[3] = {"positions", "velocities", "accelerations"};
-    for (int w = 0; w < 3; w++) {
-        int count = d->warning[mjWARN_BADQPOS + w].number;
-        if (count != h->warnings[w]) {
-            h->warnings[w] = count;
-            log_error(inst, "the simulation diverged at t = %g s: MuJoCo reports bad %s (reduce "
-                            "the communication step, internal_step or the controller gains)",
-                      d->time, what[w]);
-            return false;
-        }
-    }
-    if (!mujoco_finite(inst, &h->mj)) return false;
-    for (int j = 0; j < NQ; j++)
-        if (fabs(d->qvel[j]) > MAX_JOINT_SPEED) {
-            log_error(inst, "the simulation became unstable at t = %g s: |qd_H[%d]| (%s) = %g "
-                            "rad/s exceeds %g rad/s (reduce the communication step, internal_step or "
-                            "the controller gains)",
-                      d->time, j + 1, HUMAN_JOINTS[j], fabs(d->qvel[j]), MAX_JOINT_SPEED);
-            return false;
-        }
-    return true;
-}
-
 /* Linearly implicit integration.
  *
  * The forces computed here change within a step more than an explicit step can follow: the
  * muscles' force-velocity damping at high activation, the passive fibres, the stiff contact and
  * ligament, and above all the controller, whose damping term D J_M q̇ reaches the muscles through
  * eq. (9) within T and over a step acts like a stiffness h T^-1 D J_M^T J_M (the paper's gains
- * would need h < 0.2 ms explicitly). So each force is taken at the end of the step, to first
+ * would need a far smaller step explicitly). So each force is taken at the end of the step, to first
  * order: τ(q_n+1, q̇_n+1) ≈ τ_n + K h q̇_n+1 + C Δq̇ with K = ∂τ/∂q and C = ∂τ/∂q̇ (for the
  * controller: through the change of F_Md, see controller.h; the change of J_M itself is left
  * out). MuJoCo's step solves (M + h D_joint) Δq̇ = h f; with these forces in f it becomes
@@ -592,10 +567,15 @@ static void begin_step(Instance *inst, Human *h, double dt, PortLaw port, double
  * or NULL) makes MuJoCo's own step take the implicit terms; then the controller's state. The
  * joint limits act in MuJoCo's step, so the accelerations it takes differ from y where a limit
  * engages: they are returned in taken (or NULL). */
-static fmi2Status finish_step(Instance *inst, Human *h, double dt, const double y[NQ],
-                              const double *force, double *taken) {
+static fmi2Status finish_step(Instance *inst, Human *h, double dt, PortLaw port,
+                              const double y[NQ], const double *force, double *taken) {
     mjModel *m = h->mj.m;
     mjData *d = h->mj.d;
+    double dF[6];
+    if (force && !mujoco_port_joint_change(&h->mj, &h->hand, force, dF)) {
+        log_error(inst, "t = %g s: the hand's Jacobian is singular", d->time);
+        return fmi2Error;
+    }
     for (int i = 0; i < NQ; i++) {
         for (int j = 0; j < NQ; j++) d->qfrc_applied[i] += dt * h->implicit.B[i][j] * y[j];
         if (force) d->qfrc_applied[i] += force[i];
@@ -603,6 +583,7 @@ static fmi2Status finish_step(Instance *inst, Human *h, double dt, const double 
     double qvel_old[NQ];
     mju_copy(qvel_old, d->qvel, NQ);
     mj_step2(m, d);
+    mujoco_port_step_done(&h->mj, &h->hand, port.K, port.D, force ? dF : NULL, dt);
     h->kinematics_current = h->plant_current = false;
     /* The limits' force acts with the step's mean velocity (as the kinetic energy sees it). */
     for (int j = 0; j < NQ; j++)
@@ -613,19 +594,20 @@ static fmi2Status finish_step(Instance *inst, Human *h, double dt, const double 
     else memcpy(h->u, h->step_u, sizeof h->u);
     /* ξ integrates u linearly interpolated over the step (trapezoid). */
     for (int i = 0; i < NM; i++) h->xi[i] += 0.5 * dt * (h->step_u[i] + h->u[i]);
-    return stable(inst, h) ? fmi2OK : fmi2Error;
+    return mujoco_stable(inst, &h->mj) ? fmi2OK : fmi2Error;
 }
 
 fmi2Status model_step(Instance *inst, double dt) {
     Human *h = inst->model;
     double A[NQ * NQ], y[NQ];
-    begin_step(inst, h, dt, (PortLaw){inst->v.K_Hc, inst->v.D_Hc}, A, y);
+    PortLaw port = {inst->v.K_Hc, inst->v.D_Hc};
+    begin_step(inst, h, dt, port, A, y);
     if (!solve_linear(NQ, A, y)) {
         log_error(inst, "the implicit step is singular at t = %g s (reduce internal_step)",
                   h->mj.d->time);
         return fmi2Error;
     }
-    return finish_step(inst, h, dt, y, NULL, NULL);
+    return finish_step(inst, h, dt, port, y, NULL, NULL);
 }
 
 /* ---- joint steps (fmu.h): the coupling port at H_c is the caller's ----------------------------- */
@@ -633,7 +615,7 @@ fmi2Status model_step(Instance *inst, double dt) {
 int model_joint_size(const Instance *inst) { return NQ; }
 
 fmi2Status model_joint_system(Instance *inst, double dt, double *A, double *b, double *J,
-                              double twist[JOINT_PORT]) {
+                              double twist[EXOCOSIM_JOINT_PORT]) {
     Human *h = inst->model;
     begin_step(inst, h, dt, (PortLaw){MUJOCO_NO_PORT_LAW, MUJOCO_NO_PORT_LAW}, A, b);
     mujoco_port_motion(&h->mj, h->hand_site, J, twist);
@@ -641,7 +623,8 @@ fmi2Status model_joint_system(Instance *inst, double dt, double *A, double *b, d
 }
 
 fmi2Status model_joint_finish(Instance *inst, double dt, double *y, const double *force) {
-    return finish_step(inst, inst->model, dt, y, force, y);
+    return finish_step(inst, inst->model, dt,
+                       (PortLaw){MUJOCO_NO_PORT_LAW, MUJOCO_NO_PORT_LAW}, y, force, y);
 }
 
 /* ---- outputs --------------------------------------------------------------------------------- */
@@ -678,6 +661,7 @@ fmi2Status model_outputs(Instance *inst) {
     mju_copy(v->qd_H, d->qvel, NQ);
     mujoco_site_pose(&h->mj, h->hand_site, v->hand_pose);
     mujoco_site_twist(&h->mj, h->hand_site, v->hand_twist);
+    mujoco_port_applied(&h->hand, v->F_Hc, v->F_Hc_applied);
     for (int i = 0; i < NM; i++) {
         v->l_M[i] = d->ten_length[i];
         v->ld_M[i] = d->ten_velocity[i];

@@ -34,10 +34,12 @@ CONNECTIONS = (
     "process.F_Ee -> exoskeleton.F_Ee",
 )
 
-# The two ports of the coupling spring (eq. 12): wrench on the hand H_c, wrench on the handle E_c.
+# The two ports of the coupling spring (eq. 12): wrench on the hand H_c, wrench on the handle E_c,
+# each side integrating it implicitly and reporting the wrench it applied over its step.
 POWER_BONDS = (
-    PowerBondSpec(force="coupling.F_Hc", velocity="human.hand_twist"),
-    PowerBondSpec(force="coupling.F_Ec", velocity="exoskeleton.handle_twist"),
+    PowerBondSpec(force="coupling.F_Hc", velocity="human.hand_twist", applied="human.F_Hc_applied"),
+    PowerBondSpec(force="coupling.F_Ec", velocity="exoskeleton.handle_twist",
+                  applied="exoskeleton.F_Ec_applied"),
 )
 
 # The exoskeleton starts with its handle at the human hand, so the coupling spring starts relaxed.
