@@ -21,15 +21,20 @@ and ``summary.md`` with the numbers. Each figure is drawn from those of the give
 from __future__ import annotations
 
 import argparse
+import os
+import traceback
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import matplotlib
 
 matplotlib.use("Agg")  # files only, no display
+# Titles at a fixed height: placing them automatically measures every tick label of every panel.
+matplotlib.rcParams["axes.titley"] = 1.0
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from master.errors import EXIT_OK, UsageError  # noqa: E402
 from master.fmu import build, declaration  # noqa: E402
@@ -44,6 +49,8 @@ if TYPE_CHECKING:
 PAPER_K_T = 5000.0                  # N/m, the paper's translational coupling stiffness (Fig. 6)
 PAPER_K_R = np.degrees(2860.0)      # N m/rad: 2.86 kN m/deg, its rotational stiffness
 DPI = 120
+FEW_TICKS = lambda: MaxNLocator(nbins=4)  # noqa: E731
+JOINT_SPAN = 5.0    # deg: the least y-range of a joint-angle panel, so that noise is not magnified
 SHADE = dict(color="0.85", zorder=0)   # drilling windows
 
 # The four runs of Fig. 10, all under latent-space control: (exoskeleton, process wrench) -> label.
@@ -75,6 +82,14 @@ def effort_cases(runs: list[Run]) -> dict[tuple[bool, bool], Run]:
     return {key: run for key, run in cases.items() if run is not None}
 
 
+def joint_labels(names: list[str]) -> list[str]:
+    """``GH_z`` -> ``GH_z (glenohumeral, humeral elevation)``, as the human's model.yaml names its
+    joints; a name it does not list stays as it is."""
+    joints = declaration.load(build.SOURCES / "human" / "model.yaml").element_lists.get("joint", [])
+    labels = {e.name: e.label for e in joints}
+    return [labels.get(name, name) for name in names]
+
+
 def muscle_names(count: int) -> list[str]:
     """Names of the human FMU's muscles, in its order (declared in its model.yaml)."""
     names = declaration.load(build.SOURCES / "human" / "model.yaml").names("muscle")
@@ -87,9 +102,49 @@ def _shade(ax, windows) -> None:
 
 
 def _save(fig, path: Path) -> Path:
-    fig.savefig(path, dpi=DPI, bbox_inches="tight")
+    """Write a figure; where the system can fork, a child process draws and writes it (drawing is
+    most of a figure's time) while this one builds the next figure. :func:`_drawn` waits for them.
+
+    Each figure lays itself out with fixed margins: matplotlib's tight bounding box and
+    tight_layout measure every text and were most of a run's figure time."""
+    if not hasattr(os, "fork"):
+        _write(fig, path)
+    else:
+        pid = os.fork()
+        if pid == 0:
+            _write_and_exit(fig, path)
+        _drawing.append((pid, path))
     plt.close(fig)
     return path
+
+
+def _write(fig, path: Path) -> None:
+    fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": 1})   # fast; files a third larger
+
+
+def _write_and_exit(fig, path: Path) -> None:
+    """In the child: write the figure, say why not if it fails, and end the process."""
+    code = 0
+    try:
+        _write(fig, path)
+    except BaseException:  # noqa: BLE001 - the child reports and exits, whatever happened
+        traceback.print_exc()
+        code = 1
+    os._exit(code)
+
+
+_drawing: list[tuple[int, Path]] = []   # (child process, its figure) still drawing
+
+
+def _drawn() -> None:
+    """Wait for every figure being drawn; fail if one could not be."""
+    failed = []
+    while _drawing:
+        pid, path = _drawing.pop()
+        if os.waitpid(pid, 0)[1] != 0:
+            failed.append(path.name)
+    if failed:
+        raise RuntimeError(f"drawing {', '.join(failed)} failed (see the error above)")
 
 
 # ---- figures ----------------------------------------------------------------------------------------
@@ -99,7 +154,8 @@ def figure_stiffness(runs: list[Run], path: Path) -> Path:
     runs = sorted(runs, key=lambda r: analysis.stiffness(r)[0])
     k_t, k_r = np.array([analysis.stiffness(r) for r in runs]).T
     peaks = [analysis.coupling_peaks(r, analysis.motion_start(r)) for r in runs]
-    fig = plt.figure(figsize=(11, 7.5))
+    fig = plt.figure(figsize=(13, 7.5))
+    fig.subplots_adjust(left=0.07, right=0.7, top=0.94, bottom=0.08, hspace=0.35, wspace=0.3)
     top = fig.add_subplot(2, 1, 1)
     for run, kt, kr in zip(runs, k_t, k_r):
         offset = np.linalg.norm(run.vector("coupling.r"), axis=1)
@@ -118,14 +174,14 @@ def figure_stiffness(runs: list[Run], path: Path) -> Path:
         ax.axvline(paper, color="0.4", linestyle="--", label="the paper's")
         ax.legend(fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
     return _save(fig, path)
 
 
 def figure_pca(synergies: Synergies, path: Path) -> Path:
     """Fig. 8: variance share per direction, cumulative share and reconstruction error vs. s."""
     s_values = np.arange(1, synergies.explained.size + 1)
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig, ax = plt.subplots(figsize=(8, 5))
+    fig.subplots_adjust(left=0.09, right=0.89, top=0.92, bottom=0.24)
     ax.bar(s_values, 100 * synergies.explained, color="C0", alpha=0.6, label="variance of direction s")
     ax.plot(s_values, 100 * synergies.cumulative, "o-", color="C0", label="cumulative variance")
     ax.axhline(100 * synergies.threshold, color="C0", linestyle=":",
@@ -150,7 +206,9 @@ def figure_latent_tracking(run: Run, s: int, path: Path) -> Path:
     desired = analysis.table_at(run.table_file("human.q_Ld"), "q_L", run.time)[:, :s]
     actual = run.vector("human.q_L")[:, :s]
     windows = analysis.drilling_windows(run) if run.process else []
-    fig, axes = plt.subplots(s + 1, 1, figsize=(9, 2.2 * (s + 1)), sharex=True)
+    fig, axes = plt.subplots(s + 1, 1, figsize=(9, 2.2 * (s + 1) + 0.8), sharex=True)
+    fig.subplots_adjust(left=0.1, right=0.97, top=1 - 0.75 / (2.2 * (s + 1) + 0.8),
+                        bottom=0.45 / (2.2 * (s + 1) + 0.8), hspace=0.15)
     for i, ax in enumerate(axes[:s]):
         _shade(ax, windows)
         ax.plot(run.time, desired[:, i], "k--", label="desired q_L,d")
@@ -173,7 +231,6 @@ def figure_latent_tracking(run: Run, s: int, path: Path) -> Path:
     ax.set(xlabel="time [s]", ylabel="process wrench [N, N m]")
     ax.legend(fontsize=8, loc="lower right")
     ax.grid(True, alpha=0.3)
-    fig.tight_layout()
     return _save(fig, path)
 
 
@@ -184,7 +241,8 @@ def figure_effort(cases: dict[tuple[bool, bool], Run], path: Path) -> Path:
     names = muscle_names(efforts[keys[0]].size)
     width = 0.8 / len(keys)
     x = np.arange(len(names))
-    fig, ax = plt.subplots(figsize=(16, 5))
+    fig, ax = plt.subplots(figsize=(16, 6))
+    fig.subplots_adjust(left=0.05, right=0.99, top=0.82, bottom=0.25)
     for k, key in enumerate(keys):
         label, colour = EFFORT_CASES[key]
         ax.bar(x + (k - (len(keys) - 1) / 2) * width, efforts[key], width, color=colour,
@@ -243,33 +301,47 @@ def figure_static_optimum(tables: dict[tuple[bool, bool], pd.DataFrame], path: P
         row[1].grid(True, axis="x", alpha=0.3)
     fig.suptitle("Muscle effort of the controller against the static optimum of the same motion "
                  "(min Σu², same model)")
-    fig.tight_layout()
+    height = 4.2 * len(keys)  # inches: the rotated muscle names need about 1 inch below each row
+    fig.subplots_adjust(left=0.04, right=0.99, top=1 - 0.6 / height, bottom=1.0 / height,
+                        hspace=1.1 / 4.2 * 2, wspace=0.12)
     return _save(fig, path)
 
 
-def figure_joints(controllers: dict[str, Run], joints: list[str], path: Path) -> Path:
-    """Fig. 11: the 12 joint angles, demonstrated and under each controller."""
+def figure_joints(controllers: dict[str, Run], joints: list[str], path: Path,
+                  span: float = JOINT_SPAN) -> Path:
+    """Fig. 11: the 12 joint angles, demonstrated and under each controller; each panel spans at
+    least ``span`` degrees (0: matplotlib's automatic range)."""
     reference = next(iter(controllers.values()))
     demo_time, demo = analysis.table(analysis.demonstration_file(reference), "q_demo")
     windows = analysis.drilling_windows(reference) if reference.process else []
-    fig, axes = plt.subplots(3, 4, figsize=(15, 8), sharex=True)
+    labels = joint_labels(joints)
+    fig, axes = plt.subplots(3, 4, figsize=(15, 8.5), sharex=True)
+    fig.subplots_adjust(left=0.05, right=0.99, top=0.86, bottom=0.07, hspace=0.3, wspace=0.25)
     for j, ax in enumerate(axes.flat):
         _shade(ax, windows)
         ax.plot(demo_time, np.degrees(demo[:, j]), "k--", linewidth=1.2, label="q_H,demo")
         for (controller, run), colour in zip(controllers.items(), ("C0", "C1")):
             ax.plot(run.time, np.degrees(run.vector("human.q_H")[:, j]), color=colour,
                     linewidth=1, label=f"q_H,{controller[0].upper()} ({controller}-space control)")
-        ax.set_title(joints[j], fontsize=10)
+        ax.set_title(labels[j], fontsize=9)
+        ax.set_ylabel("angle [deg]", fontsize=8)
         ax.grid(True, alpha=0.3)
-    for ax in axes[:, 0]:
-        ax.set_ylabel("angle [deg]")
+        ax.yaxis.set_major_locator(FEW_TICKS())   # fewer ticks: most of the figure's time
+        _least_span(ax, span)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    fig.tight_layout(rect=(0, 0, 1, 0.91))   # room above for the title and the legend
     fig.suptitle(f"Joint angles ({reference.conditions}; grey: drilling)", y=0.99)
     handles, labels = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.955), ncol=3)
     return _save(fig, path)
+
+
+def _least_span(ax, span: float) -> None:
+    """Widen the y-range about its middle to at least ``span``."""
+    low, high = ax.get_ylim()
+    if high - low < span:
+        middle = 0.5 * (low + high)
+        ax.set_ylim(middle - 0.5 * span, middle + 0.5 * span)
 
 
 # ---- summary ----------------------------------------------------------------------------------------
@@ -490,6 +562,7 @@ def figure_stiffness_paper(runs: list[Run], path: Path) -> Path:
     """Fig. 6 as the paper plots it: y of H_c (the prescribed hand) and of E_c over time."""
     runs = sorted(runs, key=lambda r: analysis.stiffness(r)[0])
     fig, ax = plt.subplots(figsize=(9, 5))
+    fig.subplots_adjust(left=0.1, right=0.97, top=0.92, bottom=0.11)
     hand = runs[0].vector("coupling.hand_pose")[:, 1]
     ax.plot(runs[0].time, hand, color="k", linewidth=2, label="y of H_c (hand)")
     for run in runs:
@@ -499,7 +572,6 @@ def figure_stiffness_paper(runs: list[Run], path: Path) -> Path:
     ax.set(xlabel="time [s]", ylabel="y [m] (world)", title="Fig. 6: hand H_c and handle E_c along y")
     ax.legend(fontsize=7)
     ax.grid(True, alpha=0.3)
-    fig.tight_layout()
     return _save(fig, path)
 
 
@@ -519,6 +591,7 @@ def figure_rhythm(run: Run, path: Path) -> Path:
     H_demo, S_demo = upward_rotation(model, demo, demo[0])
     H_run, S_run = upward_rotation(model, run.vector("human.q_H"), demo[0])
     fig, ax = plt.subplots(figsize=(6.5, 5))
+    fig.subplots_adjust(left=0.12, right=0.97, top=0.93, bottom=0.11)
     ax.plot(np.degrees(H_demo), np.degrees(S_demo), ".", markersize=3, label="demonstration")
     ax.plot(np.degrees(H_run), np.degrees(S_run), ".", markersize=2, alpha=0.5, label=run.name)
     ax.plot(np.degrees(H_demo), np.degrees(predicted), "k.", markersize=1,
@@ -527,14 +600,14 @@ def figure_rhythm(run: Run, path: Path) -> Path:
            title="Scapulohumeral rhythm")
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
-    fig.tight_layout()
     return _save(fig, path)
 
 
 # ---- the whole report -------------------------------------------------------------------------------
 
-def report(paths: list[Path], out_dir: Path) -> list[Path]:
-    """Write every figure the given results allow, and the summary, into ``out_dir``."""
+def report(paths: list[Path], out_dir: Path, joint_span: float = JOINT_SPAN) -> list[Path]:
+    """Write every figure the given results allow, and the summary, into ``out_dir``; the joint
+    angles' panels span at least ``joint_span`` degrees (0: matplotlib's automatic range)."""
     loaded = [analysis.load_run(p) for p in paths]
     runs = [r for r in loaded if r.result.completed]
     failed = [r for r in loaded if not r.result.completed]
@@ -560,10 +633,12 @@ def report(paths: list[Path], out_dir: Path) -> list[Path]:
         joint = pick(runs, "joint", main.exoskeleton, main.process)
         if joint:
             controllers["joint"] = joint
-        written.append(figure_joints(controllers, synergies.joints, out_dir / "fig11_joint_angles.png"))
+        written.append(figure_joints(controllers, synergies.joints,
+                                     out_dir / "fig11_joint_angles.png", joint_span))
         written.append(figure_rhythm(main, out_dir / "fig_scapulohumeral_rhythm.png"))
     summary_path = out_dir / "summary.md"
     summary_path.write_text(summary(runs, failed, synergies, static))
+    _drawn()
     return written + [summary_path]
 
 
@@ -572,11 +647,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("results", type=Path, nargs="+", help="result files (.csv or .parquet)")
     parser.add_argument("--out", type=Path, default=None,
                         help="folder of the figures and summary (default: the first result's)")
+    parser.add_argument("--joint-span", type=float, default=JOINT_SPAN, metavar="DEG",
+                        help=f"least y-range of a joint-angle panel in degrees, so that noise is not "
+                             f"magnified (default {JOINT_SPAN:g}; 0: automatic)")
 
 
 def command(args: argparse.Namespace) -> int:
     """Run ``exocosim report``; returns the exit code."""
-    for path in report(args.results, args.out or args.results[0].parent):
+    for path in report(args.results, args.out or args.results[0].parent, args.joint_span):
         print(f"wrote {path}")
     return EXIT_OK
 
