@@ -299,10 +299,10 @@ def figure_static_optimum(tables: dict[tuple[bool, bool], pd.DataFrame], path: P
         row[1].invert_yaxis()
         row[1].set(xlim=(-1, 1), xlabel="correlation of u over time", title="controller vs static optimum")
         row[1].grid(True, axis="x", alpha=0.3)
-    fig.suptitle("Muscle effort of the controller against the static optimum of the same motion "
-                 "(min Σu², same model)")
     height = 4.2 * len(keys)  # inches: the rotated muscle names need about 1 inch below each row
-    fig.subplots_adjust(left=0.04, right=0.99, top=1 - 0.6 / height, bottom=1.0 / height,
+    fig.suptitle("Muscle effort of the controller against the static optimum of the same motion "
+                 "(min Σu², same model)", y=1 - 0.15 / height, va="top")
+    fig.subplots_adjust(left=0.04, right=0.99, top=1 - 0.8 / height, bottom=1.0 / height,
                         hspace=1.1 / 4.2 * 2, wspace=0.12)
     return _save(fig, path)
 
