@@ -12,6 +12,7 @@ import argparse
 import importlib
 import logging
 import os
+import signal
 import sys
 
 from master.errors import EXIT_INTERRUPTED, EXIT_OK, ExocosimError
@@ -48,16 +49,31 @@ def _module(name: str):
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``exocosim`` console script; returns the exit code."""
-    args = parser().parse_args(argv)
-    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
-                        format="%(name)s: %(message)s")
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
+        return _main(argv)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _terminate(signum, frame) -> None:
+    """SIGTERM as Ctrl-C: a run stops the same way (partial results kept, FMUs freed)."""
+    raise KeyboardInterrupt
+
+
+def _main(argv: list[str] | None) -> int:
+    command = "exocosim"
+    try:
+        args = parser().parse_args(argv)
+        command = f"exocosim {args.command}"
+        logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
+                            format="%(name)s: %(message)s")
         return _module(args.command).command(args)
     except ExocosimError as error:
-        print(f"exocosim {args.command}: {error}", file=sys.stderr)
+        print(f"{command}: {error}", file=sys.stderr)
         return error.exit_code
     except KeyboardInterrupt:
-        print("exocosim: interrupted", file=sys.stderr)
+        print(f"{command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:
         # The reader (e.g. `| head`) stopped reading: not an error of ours.

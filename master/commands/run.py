@@ -8,7 +8,7 @@ from pathlib import Path
 
 import master
 from master.commands.progress import ProgressBar
-from master.errors import EXIT_FAILURE, EXIT_OK
+from master.errors import EXIT_FAILURE, EXIT_OK, RunFailure
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -35,14 +35,21 @@ def command(args: argparse.Namespace) -> int:
 
     loaded = master.load_scenario(args.scenario, args.overrides)
     out_dir = args.out if args.out is not None else Path("results") / args.scenario.stem
-    output = out_dir / (loaded.output or f"{args.scenario.stem}.csv")
+    output = results.target(out_dir, loaded.output or f"{args.scenario.stem}.csv")
     results.check_writable(output)
-    system = master.bind(loaded)
-    bar = None if args.quiet or not sys.stderr.isatty() else ProgressBar(loaded.start, loaded.stop)
-    result = simulation.run(system, bar)
-    if bar:
-        bar.close()
-    path = results.write(result, output)
+    with results.FolderLock(output.parent):
+        system = master.bind(loaded)
+        bar = None if args.quiet or not sys.stderr.isatty() else \
+            ProgressBar(loaded.start, loaded.stop)
+        result = simulation.run(system, bar, output)
+        if bar:
+            bar.close()
+    if result.path is None:
+        raise RunFailure(f"{result.message}; nothing written (a previous result in {output} "
+                         "is kept)")
+    path = result.path
+    for warning in result.warnings:
+        print(f"exocosim run: warning: {warning}", file=sys.stderr)
     summary = _summary(result.statistics, bool(system.bonds))
     if result.completed:
         print(f"{summary}; results: {path}")

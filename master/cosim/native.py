@@ -279,7 +279,7 @@ class _Plan:
         return len(self.joints) - 1
 
     def point_at_rows(self) -> None:
-        """Tell the loop where the recorder's rows are (again after they grew)."""
+        """Tell the loop where the recorder's chunk of rows is."""
         self.loop.rows = self.recorder.data.ctypes.data
         self.loop.row_capacity = len(self.recorder.data)
 
@@ -315,9 +315,10 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
             code = lib.native_run(ctypes.byref(plan.loop), ctypes.byref(state),
                                   state.k + STEPS_PER_CALL)
             recorder.count = state.rows
+            recorder.check()  # the rows of this call: finite, inside the scenario's limits
             if code == _RECORD_FULL:
-                recorder.grow()
-                plan.point_at_rows()
+                recorder.flush()
+                state.rows = recorder.count
             elif code == _FMI_FAILED:
                 raise plan.fmi_error(state)
             elif code == _JOINT_SINGULAR:
@@ -327,8 +328,6 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
             elif code == _INPUT_NOT_FINITE:
                 raise RunFailure(f"{network.non_finite_input()} in the step to t = {state.t:.9g} s: "
                                  "the simulation diverged")
-            elif code == _RECORD_NOT_FINITE:
-                recorder.check_row(recorder.count - 1)
             if progress is not None and time.perf_counter() - last_report > 0.2:
                 progress(state.t)
                 last_report = time.perf_counter()

@@ -1,32 +1,57 @@
-"""Recording: the rows of recorded values of a run, in a preallocated array.
+"""Recording: the rows of recorded values of a run, in one chunk of fixed size at a time.
 
 Each row holds the time, the master's own columns (:data:`MASTER_COLUMNS`, then one power residual
 per bond) and the recorded variables' elements (column names as in :mod:`master.cosim.results`).
 The Python executor calls :meth:`Recorder.record`; the C executor writes the same rows itself into
-:attr:`Recorder.data`.
+:attr:`Recorder.data` and returns when it is full. A full chunk goes to the recorder's ``sink`` (a
+result file being written, :class:`master.cosim.results.ResultFile`) or, without one, is kept in
+memory; either way the chunk's array is reused, so a run's memory does not grow with its length
+when it streams. Each new row is checked (finite values, the scenario's ``limits``) before its chunk
+leaves.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+import logging
+from typing import Callable
+
 from master.cosim import results
 from master.cosim.binding import Port
 from master.cosim.network import Network
+from master.cosim.scenario import Limits
 from master.errors import RunFailure
 from master.fmu.instance import Instance, RealPort
 
+log = logging.getLogger(__name__)
 
 MASTER_COLUMNS = ("master.step", "master.iterations", "master.energy_residual")
 _FIRST_BOND = 1 + len(MASTER_COLUMNS)  # column of the first power residual, after time
-_PREALLOCATED_VALUES = 1 << 23          # 64 MB of float64
+_ENERGY = _FIRST_BOND - 1               # column of the cumulative energy residual
+CHUNK_VALUES = 1 << 20                  # numbers in one chunk: 8 MB of float64
+
+
+def width(network_bonds: int, record: list[Port]) -> int:
+    """The number of columns of a run's rows."""
+    return 1 + len(MASTER_COLUMNS) + network_bonds + sum(p.variable.size for p in record)
 
 
 class Recorder:
-    """Rows of recorded values in a preallocated array (grown only for adaptive steps or very long
-    runs)."""
+    """Rows of recorded values, a chunk at a time (see the module's docstring).
 
-    def __init__(self, network: Network, record: list[Port], rows: int):
+    ==========  ==================================================================================
+    network     the run's network (instances, bonds)
+    record      the ports to record, in order
+    rows        the rows the run is expected to record (the chunk is no larger)
+    limits      the scenario's plausible band (``limits:``), checked on every row
+    sink        called with each full chunk's rows (a 2-D array to copy or write); None: keep
+                the rows in memory for :meth:`frame`
+    ==========  ==================================================================================
+    """
+
+    def __init__(self, network: Network, record: list[Port], rows: int,
+                 limits: Limits | None = None, sink: Callable[[np.ndarray], None] | None = None):
         self.network = network
         self.columns = ["time", *MASTER_COLUMNS,
                         *[f"master.power_residual.{b.label}" for b in network.system.bonds]]
@@ -50,10 +75,15 @@ class Recorder:
                     begin = len(self.columns)
                     self.columns += [f"{fmu}.{n}" for n in p.variable.element_names()]
                     self._others.append((network.instances[fmu], p, slice(begin, len(self.columns))))
-        # All expected rows at once, unless that is large: then a block that doubles when full.
-        first = min(max(rows, 1), max(1024, _PREALLOCATED_VALUES // len(self.columns)))
-        self.data = np.full((first, len(self.columns)), np.nan)
-        self.count = 0
+        capacity = min(max(rows, 1), max(1024, CHUNK_VALUES // len(self.columns)))
+        self.data = np.full((capacity, len(self.columns)), np.nan)
+        self.count = 0           # rows in the current chunk
+        self.checked = 0         # rows of the current chunk checked
+        self.flushed = 0         # rows handed on in earlier chunks
+        self._kept: list[np.ndarray] = []
+        self.sink = sink if sink is not None else lambda rows: self._kept.append(rows.copy())
+        self._limits = self._bands(limits)
+        self.warnings: list[str] = []
 
     def sources(self) -> list[RealPort | tuple[Instance, Port]]:
         """What each row reads after the master's columns, in column order: a port of an FMU's
@@ -62,13 +92,21 @@ class Recorder:
         columns += [(where.start, (instance, port)) for instance, port, where in self._others]
         return [source for _, source in sorted(columns, key=lambda column: column[0])]
 
-    def grow(self) -> None:
-        """Double the rows available."""
-        self.data = np.vstack([self.data, np.full_like(self.data, np.nan)])
+    def flush(self) -> None:
+        """Check the chunk's new rows, hand the chunk on and start an empty one."""
+        self.check()
+        self.finish()
+
+    def finish(self) -> None:
+        """Hand on the chunk's rows as they are (the run ended) and start an empty one."""
+        if self.count:
+            self.sink(self.data[:self.count])
+        self.flushed += self.count
+        self.count = self.checked = 0
 
     def record(self, t: float, h: float, iterations: int, energy_residual: float) -> None:
         if self.count == len(self.data):
-            self.grow()
+            self.flush()
         row = self.data[self.count]
         row[0:_FIRST_BOND] = (t, h, iterations, energy_residual)
         row[_FIRST_BOND:self._master_width] = self.network.bond_residual
@@ -78,17 +116,49 @@ class Recorder:
         for instance, port, where in self._others:
             row[where] = instance.get_values(port.variable)
         self.count += 1
-        self.check_row(self.count - 1)
+        self.check()
 
-    def check_row(self, index: int) -> None:
-        """Raise SimulationError if a recorded value of row ``index`` is not finite."""
-        values = self.data[index, self._master_width:]
+    def check(self) -> None:
+        """Check the rows recorded since the last check: RunFailure at the first non-finite value
+        or, with ``limits.action: stop``, the first value outside the plausible band."""
+        new = self.data[self.checked:self.count]
+        self.checked = self.count
+        values = new[:, self._master_width:]
         if not np.isfinite(values).all():
-            bad = self._master_width + int(np.flatnonzero(~np.isfinite(values))[0])
-            raise RunFailure(f"{self.columns[bad]} = {self.data[index, bad]} at t = "
-                                  f"{self.data[index, 0]:.9g} s: the simulation diverged")
+            row, column = np.argwhere(~np.isfinite(values))[0]
+            bad = self._master_width + int(column)
+            raise RunFailure(f"{self.columns[bad]} = {new[row, bad]} at t = "
+                             f"{new[row, 0]:.9g} s: the simulation diverged")
+        for columns, limit, what in self._limits:
+            outside = np.abs(new[:, columns]) > limit
+            if not outside.any():
+                continue
+            row, column = np.argwhere(outside)[0]
+            name = self.columns[columns[column]]
+            problem = (f"{name} = {new[row, columns[column]]:.4g} at t = {new[row, 0]:.9g} s "
+                       f"is outside the plausible band |{what}| <= {limit:g} (limits:)")
+            if self._stop:
+                raise RunFailure(problem)
+            if not any(w.startswith(name + " ") for w in self.warnings):
+                log.warning(problem)
+                self.warnings.append(problem)
+
+    def _bands(self, limits: Limits | None) -> list[tuple[np.ndarray, float, str]]:
+        """(columns, limit, what) per band of the scenario's ``limits``."""
+        self._stop = limits is None or limits.action == "stop"
+        if limits is None:
+            return []
+        bands = []
+        if limits.energy_residual is not None:
+            bands.append((np.array([_ENERGY]), limits.energy_residual, "energy residual"))
+        for name, limit in limits.variables.items():
+            columns = [i for i, c in enumerate(self.columns) if c == name or
+                       c.startswith(name + "[")]
+            bands.append((np.array(columns), limit, name))
+        return bands
 
     def frame(self):
-        return results.frame(self.columns, self.data[:self.count])
+        """The rows kept in memory (a run without a sink), as a DataFrame."""
+        return results.frame(self.columns, np.concatenate([*self._kept, self.data[:self.count]]))
 
 

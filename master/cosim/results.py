@@ -11,9 +11,14 @@ run's status, the resolved scenario, the FMUs' GUIDs and checksums, package vers
 from __future__ import annotations
 
 import datetime
+import fcntl
+import hashlib
 import json
+import os
 import platform
-from dataclasses import dataclass, field
+import shutil
+import signal
+import tempfile
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -30,17 +35,33 @@ class ResultError(UsageError):
     """A result file that cannot be written or read."""
 
 
-@dataclass
 class Result:
-    """A run's recorded values and everything needed to tell how they came about."""
+    """A run's recorded values and everything needed to tell how they came about.
 
-    frame: pd.DataFrame
-    scenario: Any                    # master.cosim.scenario.Scenario, or its dict when loaded back
-    fmus: dict[str, dict]
-    statistics: dict[str, Any]
-    status: str = "completed"        # completed | failed | interrupted
-    message: str = ""
-    metadata: dict[str, Any] = field(default_factory=dict)
+    ``frame`` is the table of recorded rows. A run streamed into a file (:func:`master.simulate`
+    with ``output``) keeps no rows in memory: its ``frame`` is read back from ``path`` when first
+    asked for.
+    """
+
+    def __init__(self, frame: pd.DataFrame | None, scenario: Any, fmus: dict[str, dict],
+                 statistics: dict[str, Any], status: str = "completed", message: str = "",
+                 metadata: dict[str, Any] | None = None, path: Path | None = None,
+                 warnings: list[str] | None = None):
+        self._frame = frame
+        self.scenario = scenario        # master.cosim.scenario.Scenario, or its dict when loaded
+        self.fmus = fmus
+        self.statistics = statistics
+        self.status = status            # completed | failed | interrupted
+        self.message = message
+        self.metadata = metadata or {}
+        self.path = path                # the result file, once written
+        self.warnings = warnings or []  # limits left with `limits.action: warn`
+
+    @property
+    def frame(self) -> pd.DataFrame:
+        if self._frame is None:
+            self._frame = load(self.path).frame
+        return self._frame
 
     @property
     def completed(self) -> bool:
@@ -64,44 +85,269 @@ def sidecar(path: Path) -> Path:
     return Path(path).with_suffix(".json")
 
 
-def check_writable(path: Path) -> None:
-    """Fail before a run, not after it, if its result could not be written."""
+# ---- before a run: where its result goes -------------------------------------------------------
+
+def target(out_dir: Path, name: str) -> Path:
+    """The result file ``name`` inside the output folder; a name reaching outside it (absolute,
+    or through ``..``) is refused."""
+    relative = Path(name)
+    if relative.is_absolute() or ".." in relative.parts or not relative.parts:
+        raise ResultError(f"output: {name}: a result file is named relative to the output folder "
+                          f"({out_dir}), inside it")
+    return Path(out_dir) / relative
+
+
+def check_writable(path: Path, expected_bytes: int = 0) -> None:
+    """Fail before a run, not after it, if its result could not be written: the format, the
+    folder (created here if missing), write permission and free space for ``expected_bytes``."""
     path = Path(path)
     if path.suffix not in FORMATS:
         raise ResultError(f"{path.name}: a result file ends in .csv or .parquet")
     if path.suffix == ".parquet":
         _parquet_engine()
+    folder = path.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise ResultError(f"{folder}: the output folder is a file") from None
+    except OSError as error:
+        raise ResultError(f"{folder}: cannot create the output folder ({error.strerror})") from None
+    if path.is_dir():
+        raise ResultError(f"{path}: the result file is a folder")
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".exocosim-probe-"):
+            pass
+    except OSError as error:
+        raise ResultError(f"{folder}: cannot write into the output folder ({error.strerror})") \
+            from None
+    free = shutil.disk_usage(folder).free
+    if expected_bytes > free:
+        raise ResultError(f"{folder}: {free / 1e6:.1f} MB free, the result needs about "
+                          f"{expected_bytes / 1e6:.1f} MB")
+
+
+def expected_bytes(path: Path, rows: int, columns: int) -> int:
+    """About how large a result file of ``rows`` x ``columns`` numbers grows (CSV: up to 24
+    characters a number; Parquet: 8 bytes)."""
+    return rows * columns * (24 if Path(path).suffix == ".csv" else 8)
+
+
+class FolderLock:
+    """One run per output folder: an exclusive ``fcntl`` lock on ``.exocosim.lock`` in it, held
+    while the run writes there. The file holds the PID of the process holding the lock."""
+
+    NAME = ".exocosim.lock"
+
+    def __init__(self, folder: Path):
+        self.path = Path(folder) / self.NAME
+        self._file = None
+
+    def __enter__(self) -> "FolderLock":
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        handle = open(self.path, "a+")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.seek(0)
+            holder = handle.read().strip() or "unknown"
+            handle.close()
+            raise ResultError(f"{self.path.parent}: another run (PID {holder}) is writing into "
+                              "this folder; wait for it or choose another --out") from None
+        handle.seek(0)
+        handle.truncate()
+        handle.write(f"{os.getpid()}\n")
+        handle.flush()
+        self._file = handle
+        _remove_stale_partials(self.path.parent)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        # The file stays (removing it would let a third run lock a different inode); the lock goes
+        # with the descriptor, also when the process is killed.
+        self._file.seek(0)
+        self._file.truncate()
+        self._file.close()
+
+
+def _remove_stale_partials(folder: Path) -> None:
+    """Remove what a killed run left half-written in a folder this process now holds."""
+    for stale in folder.glob(".*" + _PARTIAL):
+        stale.unlink(missing_ok=True)
+
+
+# ---- writing -------------------------------------------------------------------------------------
+
+_PARTIAL = ".partial"
+
+
+class ResultFile:
+    """A result file being written: rows appended in chunks to a hidden temporary file in the
+    target folder (CSV blocks or Parquet row groups), made the result by :meth:`commit`.
+
+    Until the commit the previous result at ``path`` (if any) is untouched; the commit fsyncs the
+    table, writes the sidecar (with the table's row count and SHA-256) beside it and renames both
+    into place, the table first. :func:`load` takes the new sidecar also if a crash came between
+    the two renames, so a crash at any moment leaves the old complete result or the new one.
+    """
+
+    def __init__(self, path: Path, columns: list[str]):
+        self.path = Path(path)
+        check_writable(self.path)
+        self.columns = list(columns)
+        self.rows = 0
+        self.partial = self.path.with_name(f".{self.path.name}{_PARTIAL}")
+        self._parquet = None
+        if self.path.suffix == ".csv":
+            self._file = open(self.partial, "w", newline="")
+            self._file.write(",".join(self.columns) + "\n")
+        else:
+            self._file = None
+            self._parquet_open()
+
+    def _parquet_open(self) -> None:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+        self._schema = pa.schema([(c, pa.float64()) for c in self.columns])
+        self._parquet = pq.ParquetWriter(self.partial, self._schema)
+
+    def append(self, rows: np.ndarray) -> None:
+        """Write rows (a 2-D array in column order) as one chunk."""
+        if not len(rows):
+            return
+        if self._parquet is not None:
+            import pyarrow as pa
+            self._parquet.write_table(pa.Table.from_arrays(
+                [pa.array(rows[:, i]) for i in range(rows.shape[1])], schema=self._schema))
+        else:
+            pd.DataFrame(rows).to_csv(self._file, header=False, index=False, float_format="%.17g")
+            self._file.flush()
+        self.rows += len(rows)
+
+    def commit(self, result: Result) -> Path:
+        """Make the written rows the result at ``path``, with ``result``'s metadata (Ctrl-C and
+        SIGTERM wait until it is done: a commit is short and never left half-way)."""
+        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        try:
+            return self._commit(result)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+
+    def _commit(self, result: Result) -> Path:
+        self._close()
+        meta = _metadata(result, self.columns)
+        meta["rows"], meta["sha256"] = self.rows, _sha256(self.partial)
+        text = json.dumps(_finite(meta), indent=2, default=_json_default, allow_nan=False)
+        pending = _pending_sidecar(self.path)
+        _write_synced(pending, text + "\n")
+        os.replace(self.partial, self.path)
+        os.replace(pending, sidecar(self.path))
+        _fsync_folder(self.path.parent)
+        result.path = self.path
+        return self.path
+
+    def discard(self) -> None:
+        """Drop what was written; the previous result stays."""
+        try:
+            self._close()
+        finally:
+            self.partial.unlink(missing_ok=True)
+
+    def _close(self) -> None:
+        if self._parquet is not None:
+            self._parquet.close()
+            self._parquet = None
+            with open(self.partial, "rb+") as handle:
+                os.fsync(handle.fileno())
+        elif self._file is not None and not self._file.closed:
+            self._file.flush()
+            os.fsync(self._file.fileno())
+            self._file.close()
 
 
 def write(result: Result, path: Path) -> Path:
-    """Write the result table and its sidecar; returns the table's path."""
-    path = Path(path)
-    check_writable(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    if path.suffix == ".csv":
-        result.frame.to_csv(path, index=False, float_format="%.17g")
-    else:
-        result.frame.to_parquet(path, index=False, engine=_parquet_engine())
-    text = json.dumps(_finite(_metadata(result)), indent=2, default=_json_default, allow_nan=False)
-    sidecar(path).write_text(text + "\n")
-    return path
+    """Write an in-memory result's table and sidecar atomically; returns the table's path."""
+    file = ResultFile(path, list(result.frame.columns))
+    try:
+        file.append(result.frame.to_numpy(dtype=float))
+        return file.commit(result)
+    except BaseException:
+        file.discard()
+        raise
 
+
+def _pending_sidecar(path: Path) -> Path:
+    return path.with_name(f".{sidecar(path).name}.new")
+
+
+def _write_synced(path: Path, text: str) -> None:
+    with open(path, "w") as handle:
+        handle.write(text)
+        handle.flush()
+        os.fsync(handle.fileno())
+
+
+def _fsync_folder(folder: Path) -> None:
+    descriptor = os.open(folder, os.O_RDONLY)
+    try:
+        os.fsync(descriptor)
+    finally:
+        os.close(descriptor)
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+# ---- reading -------------------------------------------------------------------------------------
 
 def load(path: Path | str) -> Result:
-    """Read a result written by :func:`write` (table and sidecar) for analysis."""
+    """Read a result written by :func:`write` or a streamed run, refusing a table that does not
+    match its sidecar (row count and SHA-256)."""
     path = Path(path)
     if not path.is_file():
         raise ResultError(f"result file not found: {path}")
-    table = pd.read_csv(path) if path.suffix == ".csv" else \
-        pd.read_parquet(path, engine=_parquet_engine())
-    meta_path = sidecar(path)
-    meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
+    meta = _verified_metadata(path)
+    try:
+        table = pd.read_csv(path) if path.suffix == ".csv" else \
+            pd.read_parquet(path, engine=_parquet_engine())
+    except (ValueError, OSError, UnicodeDecodeError) as error:
+        raise ResultError(f"{path}: not a readable result table ({error})") from None
+    if len(table) != meta["rows"]:
+        raise ResultError(f"{path} has {len(table)} rows, its sidecar {sidecar(path).name} "
+                          f"{meta['rows']}: not the file the sidecar describes")
     return Result(frame=table, scenario=meta.get("scenario"), fmus=meta.get("fmus", {}),
                   statistics=meta.get("statistics", {}), status=meta.get("status", "unknown"),
-                  message=meta.get("message", ""), metadata=meta)
+                  message=meta.get("message", ""), metadata=meta, path=path,
+                  warnings=meta.get("warnings", []))
 
 
-def _metadata(result: Result) -> dict:
+def _verified_metadata(path: Path) -> dict:
+    """The sidecar whose checksum the table has: the sidecar, or the one a crash left pending."""
+    checksum = _sha256(path)
+    candidates = [sidecar(path), _pending_sidecar(path)]
+    found = []
+    for candidate in candidates:
+        if not candidate.is_file():
+            continue
+        try:
+            meta = json.loads(candidate.read_text())
+        except (ValueError, UnicodeDecodeError):
+            continue
+        if isinstance(meta, dict) and meta.get("sha256") == checksum:
+            return meta
+        found.append(candidate)
+    if not found:
+        raise ResultError(f"{path}: no sidecar {sidecar(path).name} beside it: not a complete "
+                          "result")
+    raise ResultError(f"{path} does not match its sidecar {found[0].name} (checksum): the file is "
+                      "incomplete or from another run")
+
+
+def _metadata(result: Result, columns: list[str]) -> dict:
     scenario = result.scenario
     dumped = scenario.model_dump(mode="json", by_alias=True) if hasattr(scenario, "model_dump") \
         else scenario
@@ -115,7 +361,8 @@ def _metadata(result: Result) -> dict:
         "fmus": result.fmus,
         "versions": {"python": platform.python_version(), **_package_versions()},
         "statistics": result.statistics,
-        "columns": list(result.frame.columns),
+        "warnings": result.warnings,
+        "columns": columns,
     }
 
 

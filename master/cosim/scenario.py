@@ -26,10 +26,14 @@ class ScenarioError(UsageError):
     """A scenario that cannot be run as written; the message is one line."""
 
 
+MAX_STEPS = 1e12  # more fixed steps than any run could take (a typo in stop or step)
+
+
 # ---- the schema ------------------------------------------------------------------------------
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    # Every number of the schema finite: .inf or 1e400 as a time or tolerance is a typo.
+    model_config = ConfigDict(extra="forbid", populate_by_name=True, allow_inf_nan=False)
 
 
 class Connection(_Strict):
@@ -133,6 +137,25 @@ class Record(_Strict):
     interval: float | None = Field(None, gt=0)  # s; default: every communication step
 
 
+class Limits(_Strict):
+    """The plausible band of a run, checked on every recorded row: the cumulative energy residual
+    of the power bonds (J) and the largest magnitude of any element of a recorded variable
+    (``fmu.variable: limit``, in its unit). ``action: stop`` ends the run as failed (partial
+    results kept); ``warn`` reports once per band and completes."""
+
+    energy_residual: float | None = Field(None, gt=0)
+    variables: dict[str, float] = {}
+    action: Literal["stop", "warn"] = "stop"
+
+    @field_validator("variables")
+    @classmethod
+    def _positive(cls, variables: dict[str, float]) -> dict[str, float]:
+        for name, limit in variables.items():
+            if not limit > 0:
+                raise ValueError(f"{name}: a limit is a positive number, got {limit}")
+        return variables
+
+
 class Scenario(_Strict):
     """A scenario file after ``extends`` and overrides are applied."""
 
@@ -150,6 +173,7 @@ class Scenario(_Strict):
     algorithm: Algorithm = Algorithm()
     record: Record = Record()
     output: str | None = None  # result file name (.csv or .parquet), relative to the output folder
+    limits: Limits | None = None
     source: Path | None = Field(None, exclude=True)
 
     @field_validator("fmus")
@@ -166,13 +190,27 @@ class Scenario(_Strict):
     def _time_span(self) -> "Scenario":
         if not self.stop > self.start:
             raise ValueError(f"stop ({self.stop}) must be after start ({self.start})")
+        steps = (self.stop - self.start) / self.step
+        if steps > MAX_STEPS:
+            raise ValueError(f"{steps:.3g} steps from start to stop: more than {MAX_STEPS:.0e}")
         return self
 
 
 # ---- reading files -----------------------------------------------------------------------------
 
 class _Loader(yaml.SafeLoader):
-    """YAML with YAML 1.2 numbers: ``1e9`` is a float (PyYAML's YAML 1.1 reads it as a string)."""
+    """YAML with YAML 1.2 numbers (``1e9`` is a float; PyYAML's YAML 1.1 reads it as a string)
+    and no duplicate keys (YAML forbids them; PyYAML keeps the last silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r}", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
 
 
 _Loader.add_implicit_resolver(
@@ -207,7 +245,11 @@ def _read_chain(path: Path, seen: list[Path]) -> dict:
         where = f"{seen[-1]}: extends" if seen else "scenario file"
         raise ScenarioError(f"{where}: file not found: {path}")
     try:
-        data = _yaml(path.read_text()) or {}
+        data = _yaml(path.read_text(encoding="utf-8")) or {}
+    except UnicodeDecodeError as error:
+        raise ScenarioError(f"{path}: not a UTF-8 text file (byte {error.start})") from None
+    except OSError as error:
+        raise ScenarioError(f"{path}: cannot read ({error.strerror})") from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         line = f" line {mark.line + 1}" if mark else ""
@@ -219,6 +261,8 @@ def _read_chain(path: Path, seen: list[Path]) -> dict:
     base = data.pop("extends", None)
     if base is None:
         return data
+    if not isinstance(base, str) or not base.strip():
+        raise ScenarioError(f"{path}: extends: the path of one scenario file, got {base!r}")
     merged = _read_chain((path.parent / base).resolve(), [*seen, path])
     return _merge(merged, data)
 

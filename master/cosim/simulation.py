@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -18,7 +19,7 @@ from master.cosim import algorithms, executor, native, results
 from master.cosim.binding import System
 from master.cosim.executor import Progress
 from master.cosim.network import Network
-from master.cosim.recording import Recorder
+from master.cosim.recording import Recorder, width
 from master.cosim.statistics import Statistics
 from master.errors import RunFailure
 from master.fmu.instance import Instance, MessageLog
@@ -32,9 +33,25 @@ def instantiate(system: System, messages: MessageLog, instances: dict[str, Insta
         instances[name].instantiate()
 
 
-def run(system: System, progress: Progress | None = None) -> results.Result:
-    """Simulate a bound scenario; returns its result, also a partial one on failure or Ctrl-C."""
+def run(system: System, progress: Progress | None = None,
+        output: Path | None = None) -> results.Result:
+    """Simulate a bound scenario; returns its result, also a partial one on failure or Ctrl-C.
+
+    ==========  ==================================================================================
+    system      the bound scenario (:func:`master.cosim.binding.bind`)
+    progress    called with the simulated time now and then (a progress bar)
+    output      a result file (.csv or .parquet) to stream the rows into while the run goes; its
+                Result then keeps no rows in memory (``frame`` reads the file back when asked).
+                A run that fails or is interrupted after its first step commits the rows so far
+                (status ``failed`` or ``interrupted``); one that recorded no step leaves a previous
+                result at ``output`` as it was.
+                None: the rows stay in memory, nothing is written
+    ==========  ==================================================================================
+    """
     use_native = native.applies(system)  # compiled on first use: a build, not part of the run
+    if output is not None:
+        results.check_writable(output, results.expected_bytes(
+            output, expected_rows(system), width(len(system.bonds), system.record)))
     started = time.perf_counter()
     messages = MessageLog()
     instances: dict[str, Instance] = {}
@@ -42,11 +59,15 @@ def run(system: System, progress: Progress | None = None) -> results.Result:
     status, message = "completed", ""
     network: Network | None = None
     recorder: Recorder | None = None
+    file: results.ResultFile | None = None
     try:
         instantiate(system, messages, instances)
         network = Network(system, instances)
         initialize(system, network)
-        recorder = Recorder(network, system.record, _expected_rows(system))
+        recorder = Recorder(network, system.record, expected_rows(system), system.scenario.limits)
+        if output is not None:
+            file = results.ResultFile(output, recorder.columns)
+            recorder.sink = file.append
         make = algorithms.SCHEDULES.get(system.scenario.algorithm.name)
         schedule = make(system, network) if make else None
         if use_native:
@@ -58,17 +79,40 @@ def run(system: System, progress: Progress | None = None) -> results.Result:
         status, message = "interrupted", "interrupted by the user"
     except RunFailure as error:
         status, message = "failed", str(error)
+    except BaseException:
+        if file is not None:
+            file.discard()
+        raise
     finally:
         for instance in instances.values():
             instance.close()
     stats.wall_time = time.perf_counter() - started
     stats.fmu_time = dict(network.step_time) if network else {}
-    frame = recorder.frame() if recorder else results.frame(["time"], np.zeros((0, 1)))
-    if status != "completed" and len(frame):
-        message += f" (results up to t = {frame['time'].iloc[-1]:.9g} s)"
-    return results.Result(frame=frame, scenario=system.scenario,
-                          fmus={n: i.identity() for n, i in system.interfaces.items()},
-                          statistics=stats.as_dict(), status=status, message=message)
+    last = recorder.data[recorder.count - 1, 0] if recorder and recorder.count else None
+    rows = recorder.flushed + recorder.count if recorder else 0
+    if status != "completed" and rows:
+        message += f" (results up to t = {last:.9g} s)"
+    result = results.Result(frame=None, scenario=system.scenario,
+                            fmus={n: i.identity() for n, i in system.interfaces.items()},
+                            statistics=stats.as_dict(), status=status, message=message,
+                            warnings=recorder.warnings if recorder else [])
+    _keep(result, recorder, file, rows)
+    return result
+
+
+def _keep(result: results.Result, recorder: Recorder | None, file: results.ResultFile | None,
+          rows: int) -> None:
+    """The rows of a finished run: committed to its file, or kept in memory. A streamed run that
+    did not take one step (it failed or was interrupted in initialization) does not replace a
+    previous result."""
+    if file is None:
+        result._frame = recorder.frame() if recorder else results.frame(["time"], np.zeros((0, 1)))
+        return
+    recorder.finish()
+    if rows > 1 or result.completed:
+        file.commit(result)
+    else:
+        file.discard()
 
 
 def initialize(system: System, network: Network) -> None:
@@ -120,7 +164,8 @@ def initial_copy_values(system: System) -> list[list]:
             instance.close()
 
 
-def _expected_rows(system: System) -> int:
+def expected_rows(system: System) -> int:
+    """The rows a run records (an estimate for adaptive steps)."""
     s = system.scenario
     if s.algorithm.adaptive is not None:
         return 1024

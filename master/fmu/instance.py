@@ -64,6 +64,42 @@ class MessageLog:
             log.debug("%s: %s", name, text)
 
 
+_OWNER = "exocosim.pid"  # in each extraction folder: the PID of the process using it
+
+
+def extraction_folder(name: str) -> Path:
+    """A new temporary folder for one FMU instance, marked with this process's PID. Folders left
+    by processes that no longer run (killed before they could remove theirs) are removed first."""
+    remove_stale_folders()
+    folder = Path(tempfile.mkdtemp(prefix=f"exocosim-{name}-"))
+    (folder / _OWNER).write_text(f"{os.getpid()}\n")
+    return folder
+
+
+def remove_stale_folders() -> list[Path]:
+    """Remove the extraction folders whose process is gone; returns them."""
+    removed = []
+    for folder in Path(tempfile.gettempdir()).glob("exocosim-*"):
+        try:
+            owner = int((folder / _OWNER).read_text())
+        except (OSError, ValueError):
+            continue  # not ours, or being created right now
+        if not _running(owner):
+            shutil.rmtree(folder, ignore_errors=True)
+            removed.append(folder)
+    return removed
+
+
+def _running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True  # another user's process
+    return True
+
+
 class Instance:
     """An instantiated FMU, extracted to its own folder (so two instances share no library)."""
 
@@ -71,7 +107,7 @@ class Instance:
         self.name = name
         self.interface = iface
         self.messages = messages
-        self._folder = Path(tempfile.mkdtemp(prefix=f"exocosim-{name}-"))
+        self._folder = extraction_folder(name)
         md = iface.model_description
         cwd = os.getcwd()
         try:
@@ -79,9 +115,11 @@ class Instance:
             self.slave = FMU2Slave(guid=md.guid, unzipDirectory=str(self._folder),
                                    modelIdentifier=md.coSimulation.modelIdentifier,
                                    instanceName=name)
-        except Exception as error:  # FMPy raises plain exceptions for unloadable libraries
+        except BaseException as error:  # FMPy raises plain exceptions for unloadable libraries
             os.chdir(cwd)  # FMPy leaves the library's folder as working directory when it fails
             shutil.rmtree(self._folder, ignore_errors=True)
+            if not isinstance(error, Exception):
+                raise
             raise FmuError(name, "loading the FMU", 3, str(error)) from None
         f = self.slave._functions  # FMPy's ctypes functions with their argtypes set
         self._get_real, self._set_real = f["fmi2GetReal"], f["fmi2SetReal"]

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from master.errors import EXIT_FAILURE, EXIT_OK
+from master.errors import EXIT_FAILURE, EXIT_OK, RunFailure
 from master.paper.drilling_path import minimum_jerk
 
 REPO = Path(__file__).resolve().parents[2]
@@ -65,10 +65,11 @@ def run_scenario(path: Path, out_dir: Path, overrides: list[str] = ()) -> tuple[
     from master.paper import topology
 
     loaded = scenario.load(path, list(overrides))
-    output = out_dir / (loaded.output or f"{path.stem}.csv")
-    results.check_writable(output)
-    result = simulation.run(binding.bind(loaded, topology.TEMPLATES))
-    written = results.write(result, output)
+    output = results.target(out_dir, loaded.output or f"{path.stem}.csv")
+    result = simulation.run(binding.bind(loaded, topology.TEMPLATES), output=output)
+    if result.path is None:
+        raise RunFailure(f"{path.name}: {result.message}; nothing written")
+    written = result.path
     status = "ok" if result.completed else f"{result.status}: {result.message}"
     variant = f" [{', '.join(overrides)}]" if overrides else ""
     print(f"{path.name}{variant}: {status} ({result.statistics.get('wall_time', 0):.3g} s) -> {written}")
@@ -88,22 +89,27 @@ def stiffness_overrides(scenario_file: Path, factor: float) -> list[str]:
 
 def study(out_dir: Path, scenarios_dir: Path = SCENARIOS,
           factors: tuple[float, ...] = STIFFNESS_FACTORS) -> tuple[list[Path], bool]:
-    """Run every study and write the report; returns the result files and whether all completed."""
+    """Run every study and write the report; returns the result files and whether all completed.
+    Every scenario and result path is checked before the first run."""
+    from master.cosim import results, scenario
     from master.paper import report
 
-    written, completed = [], True
-    for name in DRILLING_STUDIES:
-        path, ok = run_scenario(scenarios_dir / name, out_dir)
-        written.append(path)
-        completed &= ok
     stiffness_file = scenarios_dir / STIFFNESS_STUDY
-    write_hand_motion(stiffness_file)
-    for factor in factors:
-        path, ok = run_scenario(stiffness_file, out_dir, stiffness_overrides(stiffness_file, factor))
-        written.append(path)
-        completed &= ok
-    for path in report.report(written, out_dir):
-        print(f"wrote {path}")
+    runs = [(scenarios_dir / name, []) for name in DRILLING_STUDIES]
+    runs += [(stiffness_file, stiffness_overrides(stiffness_file, f)) for f in factors]
+    for path, overrides in runs:
+        loaded = scenario.load(path, overrides)
+        results.check_writable(results.target(out_dir, loaded.output or f"{path.stem}.csv"))
+    written, completed = [], True
+    with results.FolderLock(out_dir):
+        for index, (path, overrides) in enumerate(runs):
+            if index == len(DRILLING_STUDIES):
+                write_hand_motion(stiffness_file)
+            file, ok = run_scenario(path, out_dir, overrides)
+            written.append(file)
+            completed &= ok
+        for path in report.report(written, out_dir):
+            print(f"wrote {path}")
     return written, completed
 
 

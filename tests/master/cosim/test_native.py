@@ -96,11 +96,21 @@ def test_divergence_is_caught_with_the_python_executor_message(write_scenario):
     assert_same(native, python)
 
 
-def test_rows_beyond_the_preallocation_are_kept(write_scenario, monkeypatch):
-    monkeypatch.setattr(recording, "_PREALLOCATED_VALUES", 1)  # 1024 rows, then the array grows
+def test_rows_beyond_one_chunk_are_kept(write_scenario, monkeypatch):
+    monkeypatch.setattr(recording, "CHUNK_VALUES", 1)  # chunks of 1024 rows
     native, python = both_loops(write_scenario(two_mass(stop=3.0)), [])
     assert len(native.frame) == 3001
     assert_same(native, python)
+
+
+def test_rows_streamed_in_chunks_are_the_rows_kept_in_memory(write_scenario, monkeypatch,
+                                                              tmp_path):
+    monkeypatch.setattr(recording, "CHUNK_VALUES", 1)
+    system = master.bind(scenario.load(write_scenario(two_mass(stop=3.0))))
+    kept = simulation.run(system)
+    streamed = simulation.run(system, output=tmp_path / "run.csv")
+    assert streamed._frame is None and streamed.path == tmp_path / "run.csv"
+    np.testing.assert_array_equal(streamed.frame.to_numpy(), kept.frame.to_numpy())
 
 
 def test_the_python_executor_runs_what_the_c_executor_does_not(write_scenario):
