@@ -19,3 +19,4 @@ connections:
 record:
   variables: [human.q_H, human.qd_H, human.q_L, human.u, human.xi, human.hand_pose, process.F_Ee]
 output: drilling_without_exoskeleton.csv
+limits: {variables: {coupling.F_Hc: null}}  # no coupling: no wrench at the hand to check

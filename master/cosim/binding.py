@@ -10,6 +10,7 @@ Every mistake raises a one-line :class:`~master.cosim.scenario.ScenarioError`.
 from __future__ import annotations
 
 import difflib
+import logging
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -24,6 +25,8 @@ from master.cosim.scenario import Scenario, ScenarioError, Table, is_fmu_path
 from master.cosim.templates import Template
 from master.fmu import interface
 from master.fmu.interface import Interface, Variable
+
+log = logging.getLogger(__name__)
 
 
 # ---- the bound system ------------------------------------------------------------------------
@@ -238,6 +241,7 @@ class _Binder:
         except ValueError as error:
             self.fail("connections", str(error))
         record = self.record()
+        self.check_limits(record)
         system = System(scenario=self.scenario, interfaces=self.interfaces, settings=settings,
                         wires=wires, tables=tables, bonds=self.bonds(wires), copies=self.copies(),
                         order=self.order(edges, feedthrough), exchange_order=exchange,
@@ -310,7 +314,7 @@ class _Binder:
         inputs = []
         for name, table in self.scenario.tables.items():
             frame = self.read_table(name, table)
-            times = frame["time"].to_numpy(dtype=float)
+            times = self.numbers(frame, ["time"], f"tables.{name}.file", table.file)[:, 0]
             for column, target in table.connect.items():
                 place = f"tables.{name}.connect.{column}"
                 port = self.port(target, place, ("input",), "not an input: a table feeds an input")
@@ -322,11 +326,24 @@ class _Binder:
                 if missing:
                     self.fail(place, f"{table.file.name} has no column {missing[0]!r} "
                                      f"({port} needs {len(names)}: {names[0]} ...)")
-                values = frame[names].to_numpy(dtype=float)
+                values = self.numbers(frame, names, place, table.file)
                 if not np.isfinite(values).all():
                     self.fail(place, f"{table.file.name}: columns {column} hold non-finite values")
                 inputs.append(TableInput(name, port, times, values, table.interpolation))
         return inputs
+
+    def numbers(self, frame: pd.DataFrame, columns: list[str], place: str,
+                path: Path) -> np.ndarray:
+        """The columns of a table as numbers, or a ScenarioError naming the first cell that is
+        not one."""
+        cells = frame[columns]
+        values = cells.apply(pd.to_numeric, errors="coerce").to_numpy(dtype=float)
+        bad = np.isnan(values) & cells.notna().to_numpy()
+        if bad.any():
+            row, column = np.argwhere(bad)[0]
+            self.fail(place, f"{path.name} row {row + 2} column {columns[column]}: "
+                             f"{cells.iat[row, column]!r} is not a number")
+        return values
 
     def read_table(self, name: str, table: Table) -> pd.DataFrame:
         place = f"tables.{name}.file"
@@ -341,7 +358,7 @@ class _Binder:
             self.fail(place, f"{path.name} cannot be read ({type(error).__name__}: {error})")
         if "time" not in frame.columns:
             self.fail(place, f"{path.name} has no 'time' column")
-        times = frame["time"].to_numpy(dtype=float)
+        times = self.numbers(frame, ["time"], place, path)[:, 0]
         if len(times) < 2 or not np.all(np.diff(times) > 0):
             self.fail(place, f"{path.name}: 'time' must increase strictly (at least two rows)")
         return frame
@@ -449,6 +466,20 @@ class _Binder:
             self.fail("algorithm.order", f"must name every FMU exactly once ({missing[0]})")
         return list(given)
 
+    def check_limits(self, record: list[Port]) -> None:
+        """A variable with a plausible band must exist; the band is checked on the recorded rows,
+        so one not recorded is said to be unchecked."""
+        limits = self.scenario.limits
+        recorded = {str(p) for p in record}
+        for name in (limits.variables if limits else {}):
+            port = self.port(name, f"limits.variables.{name}")
+            if port.variable.type not in ("Real", "Integer"):
+                self.fail(f"limits.variables.{name}", f"{port} is {port.variable.type}; a band "
+                          "bounds numbers")
+            if str(port) not in recorded:
+                log.warning("%s: limits.variables.%s: not recorded, so its band is not checked",
+                            self.where, name)
+
     def record(self) -> list[Port]:
         entries = self.scenario.record.variables
         if entries is None:
@@ -475,12 +506,26 @@ def _article(word: str) -> str:
 # ---- values ----------------------------------------------------------------------------------
 
 def convert(variable: Variable, value: Any, place: str, where: Path | str) -> list:
-    """The flattened FMI values of a YAML value for a variable, or a one-line ScenarioError."""
-    name = variable.name
+    """The flattened FMI values of a YAML value for a variable, checked against its declared
+    range, or a one-line ScenarioError."""
 
     def fail(message: str) -> NoReturn:
         raise ScenarioError(f"{where}: {place}: {message}")
 
+    values = _flattened(variable, value, fail)
+    for element, number, (low, high) in zip(variable.element_names(), values, variable.bounds):
+        if (low is not None and number < low) or (high is not None and number > high):
+            fail(f"{element} = {number:g} is outside its declared range [{_bound(low, '-inf')}, "
+                 f"{_bound(high, 'inf')}]")
+    return values
+
+
+def _bound(value: float | None, none: str) -> str:
+    return none if value is None else f"{value:g}"
+
+
+def _flattened(variable: Variable, value: Any, fail) -> list:
+    name = variable.name
     shape = variable.shape
     if not shape:
         if isinstance(value, (list, dict)):

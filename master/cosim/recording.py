@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 import logging
+import math
 from typing import Callable
 
 from master.cosim import results
@@ -80,6 +81,7 @@ class Recorder:
         self.count = 0           # rows in the current chunk
         self.checked = 0         # rows of the current chunk checked
         self.flushed = 0         # rows handed on in earlier chunks
+        self._flushed_time = math.nan  # time of the last row handed on
         self._kept: list[np.ndarray] = []
         self.sink = sink if sink is not None else lambda rows: self._kept.append(rows.copy())
         self._limits = self._bands(limits)
@@ -92,6 +94,16 @@ class Recorder:
         columns += [(where.start, (instance, port)) for instance, port, where in self._others]
         return [source for _, source in sorted(columns, key=lambda column: column[0])]
 
+    @property
+    def rows(self) -> int:
+        """The rows recorded so far."""
+        return self.flushed + self.count
+
+    @property
+    def last_time(self) -> float:
+        """The time of the last row recorded (NaN before the first)."""
+        return float(self.data[self.count - 1, 0]) if self.count else self._flushed_time
+
     def flush(self) -> None:
         """Check the chunk's new rows, hand the chunk on and start an empty one."""
         self.check()
@@ -101,6 +113,7 @@ class Recorder:
         """Hand on the chunk's rows as they are (the run ended) and start an empty one."""
         if self.count:
             self.sink(self.data[:self.count])
+            self._flushed_time = float(self.data[self.count - 1, 0])
         self.flushed += self.count
         self.count = self.checked = 0
 
@@ -154,7 +167,8 @@ class Recorder:
         for name, limit in limits.variables.items():
             columns = [i for i, c in enumerate(self.columns) if c == name or
                        c.startswith(name + "[")]
-            bands.append((np.array(columns), limit, name))
+            if columns:  # a variable not recorded is not checked (binding says so)
+                bands.append((np.array(columns), limit, name))
         return bands
 
     def frame(self):

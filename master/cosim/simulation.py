@@ -88,20 +88,18 @@ def run(system: System, progress: Progress | None = None,
             instance.close()
     stats.wall_time = time.perf_counter() - started
     stats.fmu_time = dict(network.step_time) if network else {}
-    last = recorder.data[recorder.count - 1, 0] if recorder and recorder.count else None
-    rows = recorder.flushed + recorder.count if recorder else 0
-    if status != "completed" and rows:
-        message += f" (results up to t = {last:.9g} s)"
+    if status != "completed" and recorder and recorder.rows:
+        message += f" (results up to t = {recorder.last_time:.9g} s)"
     result = results.Result(frame=None, scenario=system.scenario,
                             fmus={n: i.identity() for n, i in system.interfaces.items()},
                             statistics=stats.as_dict(), status=status, message=message,
                             warnings=recorder.warnings if recorder else [])
-    _keep(result, recorder, file, rows)
+    _keep(result, recorder, file)
     return result
 
 
-def _keep(result: results.Result, recorder: Recorder | None, file: results.ResultFile | None,
-          rows: int) -> None:
+def _keep(result: results.Result, recorder: Recorder | None,
+          file: results.ResultFile | None) -> None:
     """The rows of a finished run: committed to its file, or kept in memory. A streamed run that
     did not take one step (it failed or was interrupted in initialization) does not replace a
     previous result."""
@@ -109,7 +107,7 @@ def _keep(result: results.Result, recorder: Recorder | None, file: results.Resul
         result._frame = recorder.frame() if recorder else results.frame(["time"], np.zeros((0, 1)))
         return
     recorder.finish()
-    if rows > 1 or result.completed:
+    if recorder.rows > 1 or result.completed:
         file.commit(result)
     else:
         file.discard()

@@ -39,6 +39,8 @@ class Variable:
     description: str
     items: list[str] = field(default_factory=list)  # Enumeration item names; item k has value k+1
     feedthrough: bool = False  # an output that depends directly on inputs
+    bounds: list[tuple[float | None, float | None]] = field(default_factory=list)
+    # declared (min, max) per element (Real, Integer, Enumeration); None where none is declared
 
     @property
     def size(self) -> int:
@@ -125,8 +127,19 @@ def _group(md: ModelDescription, path: Path) -> dict[str, Variable]:
             name=base, type=first.type, causality=first.causality, variability=first.variability,
             shape=shape, vrs=[sv.valueReference for sv in svs],
             start=None if any(s is None for s in starts) else starts, unit=unit,
-            description=first.description or "", items=items, feedthrough=feedthrough)
+            description=first.description or "", items=items, feedthrough=feedthrough,
+            bounds=[_bounds(sv) for sv in svs])
     return variables
+
+
+def _bounds(sv) -> tuple[float | None, float | None]:
+    """The declared min and max of a variable, or of its declared type."""
+    if sv.type not in ("Real", "Integer"):
+        return None, None  # Enumeration values are checked against their items
+    declared = sv.declaredType
+    low = sv.min if sv.min is not None else getattr(declared, "min", None)
+    high = sv.max if sv.max is not None else getattr(declared, "max", None)
+    return (None if low is None else float(low)), (None if high is None else float(high))
 
 
 def _start(sv) -> object:
