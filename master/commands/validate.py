@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import zipfile
 
 from master.cosim import binding
-from master.errors import EXIT_FAILURE, EXIT_OK
-from master.fmu import build
+from master.errors import EXIT_FAILURE, EXIT_OK, UsageError
+from master.fmu import build, interface
+from master.fmu.interface import InterfaceError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -21,7 +23,13 @@ def command(args: argparse.Namespace) -> int:
     failed = 0
     for name in names:
         path = binding.fmu_file(name)
-        problems = validate_fmu(str(path))
+        if not zipfile.is_zipfile(path):
+            raise UsageError(f"{path}: not an FMU (an FMU is a zip archive)")
+        try:
+            interface.read(path)
+            problems = validate_fmu(str(path))
+        except InterfaceError as error:  # e.g. no shared library for this platform
+            problems = [str(error)]
         if not problems:
             try:
                 rows = simulate_fmu(str(path), stop_time=0.01, output_interval=0.001,

@@ -106,24 +106,31 @@ def check_writable(path: Path, expected_bytes: int = 0) -> None:
     if path.suffix == ".parquet":
         _parquet_engine()
     folder = path.parent
+    check_folder(folder)
+    if path.is_dir():
+        raise ResultError(f"{path}: the result file is a folder")
+    free = shutil.disk_usage(folder).free
+    if expected_bytes > free:
+        raise ResultError(f"{folder}: {free / 1e6:.1f} MB free, the result needs about "
+                          f"{expected_bytes / 1e6:.1f} MB")
+
+
+def check_folder(folder: Path) -> None:
+    """An output folder exists (created here if missing) and can be written into, or a one-line
+    ResultError (a command checks this before it computes what it writes)."""
+    folder = Path(folder)
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except FileExistsError:
         raise ResultError(f"{folder}: the output folder is a file") from None
     except OSError as error:
         raise ResultError(f"{folder}: cannot create the output folder ({error.strerror})") from None
-    if path.is_dir():
-        raise ResultError(f"{path}: the result file is a folder")
     try:
         with tempfile.NamedTemporaryFile(dir=folder, prefix=".exocosim-probe-"):
             pass
     except OSError as error:
         raise ResultError(f"{folder}: cannot write into the output folder ({error.strerror})") \
             from None
-    free = shutil.disk_usage(folder).free
-    if expected_bytes > free:
-        raise ResultError(f"{folder}: {free / 1e6:.1f} MB free, the result needs about "
-                          f"{expected_bytes / 1e6:.1f} MB")
 
 
 def expected_bytes(path: Path, rows: int, columns: int) -> int:

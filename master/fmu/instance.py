@@ -23,7 +23,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2True)
 from fmpy.logging import addLoggerProxy
 
-from master.fmu.interface import Interface, Variable
+from master.fmu.interface import Interface, InterfaceError, Variable
 from master.errors import RunFailure
 
 log = logging.getLogger("exocosim.fmu")
@@ -120,7 +120,8 @@ class Instance:
             shutil.rmtree(self._folder, ignore_errors=True)
             if not isinstance(error, Exception):
                 raise
-            raise FmuError(name, "loading the FMU", 3, str(error)) from None
+            raise InterfaceError(f"{iface.path}: the FMU's binary cannot be loaded "
+                                 f"({error})") from None
         f = self.slave._functions  # FMPy's ctypes functions with their argtypes set
         self._get_real, self._set_real = f["fmi2GetReal"], f["fmi2SetReal"]
         self._do_step = f["fmi2DoStep"]

@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import hashlib
 import re
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import fmpy
 import numpy as np
 from fmpy import read_model_description
 from fmpy.model_description import ModelDescription
@@ -94,7 +96,27 @@ def read(path: Path) -> Interface:
         raise InterfaceError(f"{path}: not a readable FMU ({error})") from None
     if md.coSimulation is None:
         raise InterfaceError(f"{path}: not a Co-Simulation FMU")
+    _check_binary(path, md.coSimulation.modelIdentifier)
     return Interface(path=path, model_description=md, variables=_group(md, path))
+
+
+def _check_binary(path: Path, identifier: str) -> None:
+    """The FMU's shared library for this platform is in the archive and is one (an ELF, Mach-O or
+    PE file), so that a broken FMU is refused before any FMU is loaded."""
+    member = f"binaries/{fmpy.platform}/{identifier}{fmpy.sharedLibraryExtension}"
+    try:
+        with zipfile.ZipFile(path) as archive:
+            with archive.open(member) as library:
+                magic = library.read(4)
+    except KeyError:
+        raise InterfaceError(f"{path}: no binary {member} for this platform") from None
+    except (zipfile.BadZipFile, OSError) as error:
+        raise InterfaceError(f"{path}: {member} cannot be read ({error})") from None
+    if not magic.startswith(_LIBRARY_MAGIC):
+        raise InterfaceError(f"{path}: {member} is not a shared library")
+
+
+_LIBRARY_MAGIC = (b"\x7fELF", b"\xcf\xfa\xed\xfe", b"\xca\xfe\xba\xbe", b"MZ")
 
 
 def _group(md: ModelDescription, path: Path) -> dict[str, Variable]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from master.cosim import results
 from master.errors import EXIT_OK, UsageError
 from master.paper.drilling_path import DrillingPath
 
@@ -46,6 +47,7 @@ def command(args: argparse.Namespace) -> int:
 
     model = args.model or demonstration.DEFAULT_MODEL
     output = args.output or demonstration.DEFAULT_OUTPUT
+    results.check_folder(output)
     try:
         demo, synergies = demonstration.identify(model, output, args.threshold, args.dt,
                                                  contact_offset=tuple(args.contact_offset),

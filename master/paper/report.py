@@ -24,6 +24,7 @@ matplotlib.use("Agg")  # files only, no display
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from master.cosim import results  # noqa: E402
 from master.errors import EXIT_OK  # noqa: E402
 from master.paper import analysis, topology  # noqa: E402
 from master.paper.analysis import AnalysisError, Run  # noqa: E402
@@ -360,7 +361,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def command(args: argparse.Namespace) -> int:
     """Run ``exocosim report``; returns the exit code."""
-    for path in report(args.results, args.out or args.results[0].parent):
+    out_dir = args.out or args.results[0].parent
+    results.check_folder(out_dir)
+    for path in report(args.results, out_dir):
         print(f"wrote {path}")
     return EXIT_OK
 

@@ -129,7 +129,15 @@ def test_validate_reports_a_broken_fmu(test_fmus, tmp_path, capsys):
     rewrite(test_fmus["mass"], broken,
             lambda name, data: b"not a library" if name.endswith(".so") else data)
     assert cli.main(["validate", str(broken)]) == 1
-    assert "standalone run failed" in capsys.readouterr().out
+    assert "binaries/linux64/mass.so is not a shared library" in capsys.readouterr().out
+
+
+def test_validate_refuses_a_file_that_is_not_an_fmu(tmp_path, capsys):
+    text = tmp_path / "notes.fmu"
+    text.write_text("hello\n")
+    assert cli.main(["validate", str(text)]) == 2
+    assert capsys.readouterr().err.strip() == f"exocosim validate: {text}: not an FMU (an FMU is a " \
+        "zip archive)"
 
 
 def test_export_ssp_refuses_table_inputs(write_scenario, tmp_path, capsys):

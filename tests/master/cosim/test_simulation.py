@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import master
+from master.fmu.interface import InterfaceError
 from master.cosim import scenario, simulation
 from master.cosim.scenario import ScenarioError
 from tests.master.conftest import rewrite, two_mass
@@ -113,14 +114,26 @@ def test_statistics_count_time_per_fmu(write_scenario):
     assert stats["steps"] == 100 and stats["simulated_time"] == pytest.approx(0.1)
 
 
-def test_unloadable_fmu_fails_the_run_with_its_name(write_scenario, test_fmus, tmp_path):
+def test_an_fmu_without_a_shared_library_is_refused_at_binding(write_scenario, test_fmus,
+                                                               tmp_path):
     broken = tmp_path / "broken.fmu"
     rewrite(test_fmus["mass"], broken, lambda name, data: b"" if name.endswith(".so") else data)
     data = two_mass()
     data["fmus"]["b"] = str(broken)
-    result = simulation.run(bind(write_scenario, data))
-    assert result.status == "failed" and result.message.startswith("b: loading the FMU returned Error")
-    assert len(result.frame) == 0
+    with pytest.raises(ScenarioError, match="fmus.b: .*broken.fmu: binaries/linux64/mass.so is not a"):
+        bind(write_scenario, data)
+
+
+def test_an_unloadable_binary_is_a_usage_error_naming_the_fmu(write_scenario, test_fmus,
+                                                              tmp_path):
+    broken = tmp_path / "broken.fmu"
+    rewrite(test_fmus["mass"], broken,
+            lambda name, data: data[:64] if name.endswith(".so") else data)  # a truncated ELF
+    data = two_mass()
+    data["fmus"]["b"] = str(broken)
+    system = bind(write_scenario, data)
+    with pytest.raises(InterfaceError, match="broken.fmu: the FMU's binary cannot be loaded"):
+        simulation.run(system)
 
 
 def test_boolean_outputs_are_recorded(write_scenario):
