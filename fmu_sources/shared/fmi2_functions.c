@@ -526,14 +526,17 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
 
 /* ---- FMU state ----------------------------------------------------------------------------- */
 
-/* A saved state: everything that decides the future of the instance. */
+/* A saved state: everything that decides the future of the instance, headed by the FMU's
+ * identity, so that a state of another FMU (or not a state at all) is refused, not used. */
 typedef struct {
+    char magic[8];                  /* STATE_MAGIC */
+    char guid[sizeof MODEL_GUID];   /* this FMU's GUID */
     ModelVariables v;
     double time;
     InstanceState state;
-    bool outputs_stale;
+    unsigned char outputs_stale;    /* 0 or 1 */
     size_t model_size;
-    unsigned char model[]; /* model_save_state() */
+    unsigned char model[]; /* model_save_state(): doubles only, all finite */
 } SavedState;
 
 static const char STATE_MAGIC[8] = "EXOCOSM";
@@ -541,8 +544,18 @@ static const char STATE_MAGIC[8] = "EXOCOSM";
 static SavedState *new_saved_state(const Instance *inst) {
     size_t model_size = model_state_size(inst);
     SavedState *saved = calloc(1, sizeof *saved + model_size);
-    if (saved) saved->model_size = model_size;
+    if (!saved) return NULL;
+    memcpy(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC);
+    memcpy(saved->guid, MODEL_GUID, sizeof MODEL_GUID);
+    saved->model_size = model_size;
     return saved;
+}
+
+/* Whether a state pointer given back to this instance is one of this FMU's states. */
+static bool own_state(const Instance *inst, const SavedState *saved) {
+    return saved && memcmp(saved->magic, STATE_MAGIC, sizeof STATE_MAGIC) == 0 &&
+           memcmp(saved->guid, MODEL_GUID, sizeof MODEL_GUID) == 0 &&
+           saved->model_size == model_state_size(inst);
 }
 
 static void save(const Instance *inst, SavedState *saved) {
@@ -560,8 +573,8 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     Instance *inst = c;
     if (!allowed(inst, "fmi2GetFMUstate", STATE_CALLS)) return fmi2Error;
     SavedState *saved = *FMUstate;
-    if (!saved || saved->model_size != model_state_size(inst)) {
-        free(saved);
+    if (!own_state(inst, saved)) {
+        /* A state of this FMU is reused; anything else is the importer's, not ours to free. */
         saved = new_saved_state(inst);
         if (!saved) {
             log_error(inst, "fmi2GetFMUstate: out of memory");
@@ -577,8 +590,8 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     Instance *inst = c;
     if (!allowed(inst, "fmi2SetFMUstate", STATE_CALLS)) return fmi2Error;
     const SavedState *saved = FMUstate;
-    if (!saved || saved->model_size != model_state_size(inst)) {
-        log_error(inst, "fmi2SetFMUstate: not a state of this FMU");
+    if (!own_state(inst, saved)) {
+        log_error(inst, "fmi2SetFMUstate: not a state of this FMU (GUID %s)", MODEL_GUID);
         return fmi2Error;
     }
     inst->v = saved->v;
@@ -597,16 +610,16 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     return fmi2OK;
 }
 
-/* Serialized: magic, GUID, then the SavedState bytes. */
+/* Serialized: the SavedState's bytes (identity first). */
 static size_t serialized_size(const SavedState *saved) {
-    return sizeof STATE_MAGIC + sizeof MODEL_GUID + sizeof *saved + saved->model_size;
+    return sizeof *saved + saved->model_size;
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size) {
     Instance *inst = c;
     if (!allowed(inst, "fmi2SerializedFMUstateSize", STATE_CALLS)) return fmi2Error;
-    if (!FMUstate) {
-        log_error(inst, "fmi2SerializedFMUstateSize: no state given");
+    if (!own_state(inst, FMUstate)) {
+        log_error(inst, "fmi2SerializedFMUstateSize: not a state of this FMU");
         return fmi2Error;
     }
     *size = serialized_size(FMUstate);
@@ -618,35 +631,81 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
     Instance *inst = c;
     if (!allowed(inst, "fmi2SerializeFMUstate", STATE_CALLS)) return fmi2Error;
     const SavedState *saved = FMUstate;
-    if (!saved || size < serialized_size(saved)) {
+    if (!own_state(inst, saved)) {
+        log_error(inst, "fmi2SerializeFMUstate: not a state of this FMU");
+        return fmi2Error;
+    }
+    if (!serializedState || size < serialized_size(saved)) {
         log_error(inst, "fmi2SerializeFMUstate: buffer of %zu bytes is too small", size);
         return fmi2Error;
     }
-    char *out = serializedState;
-    memcpy(out, STATE_MAGIC, sizeof STATE_MAGIC);
-    memcpy(out + sizeof STATE_MAGIC, MODEL_GUID, sizeof MODEL_GUID);
-    memcpy(out + sizeof STATE_MAGIC + sizeof MODEL_GUID, saved, sizeof *saved + saved->model_size);
+    memcpy(serializedState, saved, serialized_size(saved));
     return fmi2OK;
+}
+
+/* The first field of a deserialized state that a state of this FMU cannot hold, or NULL. */
+static const char *invalid_field(const SavedState *saved) {
+    if (saved->state < STATE_INSTANTIATED || saved->state > STATE_ERROR) return "instance state";
+    if (saved->outputs_stale > 1) return "outputs_stale";
+    if (!isfinite(saved->time)) return "time";
+    for (int i = 0; i < VARIABLE_COUNT; i++) {
+        const VariableInfo *info = &VARIABLES[i];
+        const char *field = (const char *)&saved->v + info->offset;
+        double value;
+        if (info->type == TYPE_STRING) {
+            if (!memchr(field, '\0', STRING_CAPACITY)) return info->name;
+            continue;
+        }
+        if (info->type == TYPE_REAL) {
+            memcpy(&value, field, sizeof value);
+        } else {
+            int integer;
+            memcpy(&integer, field, sizeof integer);
+            value = integer;
+            if (info->type == TYPE_BOOLEAN && integer != 0 && integer != 1) return info->name;
+        }
+        /* Within the declared bounds (which also excludes NaN and, for the default +-DBL_MAX,
+         * infinities). */
+        if (!(value >= info->min && value <= info->max)) return info->name;
+    }
+    const double *model = (const double *)saved->model;
+    for (size_t i = 0; i < saved->model_size / sizeof(double); i++)
+        if (!isfinite(model[i])) return "the model's state (a non-finite number)";
+    return NULL;
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
                                    fmi2FMUstate *FMUstate) {
     Instance *inst = c;
     if (!allowed(inst, "fmi2DeSerializeFMUstate", STATE_CALLS)) return fmi2Error;
-    const size_t header = sizeof STATE_MAGIC + sizeof MODEL_GUID;
-    size_t model_size = model_state_size(inst);
-    if (size != header + sizeof(SavedState) + model_size ||
-        memcmp(serializedState, STATE_MAGIC, sizeof STATE_MAGIC) != 0 ||
-        memcmp(serializedState + sizeof STATE_MAGIC, MODEL_GUID, sizeof MODEL_GUID) != 0) {
-        log_error(inst, "fmi2DeSerializeFMUstate: the bytes are not a serialized state of this FMU");
+    if (!FMUstate) {
+        log_error(inst, "fmi2DeSerializeFMUstate: no place for the state given");
         return fmi2Error;
     }
-    SavedState *saved = new_saved_state(inst);
+    size_t model_size = model_state_size(inst);
+    if (!serializedState || size != sizeof(SavedState) + model_size) {
+        log_error(inst, "fmi2DeSerializeFMUstate: %zu bytes are not a serialized state of this "
+                  "FMU (%zu bytes)", size, sizeof(SavedState) + model_size);
+        return fmi2Error;
+    }
+    SavedState *saved = malloc(size);
     if (!saved) {
         log_error(inst, "fmi2DeSerializeFMUstate: out of memory");
         return fmi2Error;
     }
-    memcpy(saved, serializedState + header, sizeof *saved + model_size);
+    memcpy(saved, serializedState, size);
+    if (!own_state(inst, saved)) {
+        log_error(inst, "fmi2DeSerializeFMUstate: the bytes are not a serialized state of this FMU "
+                  "(magic, GUID or size differ)");
+        free(saved);
+        return fmi2Error;
+    }
+    const char *field = invalid_field(saved);
+    if (field) {
+        log_error(inst, "fmi2DeSerializeFMUstate: corrupt state: %s out of range", field);
+        free(saved);
+        return fmi2Error;
+    }
     fmi2FreeFMUstate(c, FMUstate);
     *FMUstate = saved;
     return fmi2OK;
