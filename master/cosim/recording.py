@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import numpy as np
 
-import logging
 import math
 from typing import Callable
 
@@ -24,8 +23,6 @@ from master.cosim.network import Network
 from master.cosim.scenario import Limits
 from master.errors import RunFailure
 from master.fmu.instance import Instance, RealPort
-
-log = logging.getLogger(__name__)
 
 MASTER_COLUMNS = ("master.step", "master.iterations", "master.energy_residual")
 _FIRST_BOND = 1 + len(MASTER_COLUMNS)  # column of the first power residual, after time
@@ -85,7 +82,8 @@ class Recorder:
         self._kept: list[np.ndarray] = []
         self.sink = sink if sink is not None else lambda rows: self._kept.append(rows.copy())
         self._limits = self._bands(limits)
-        self.warnings: list[str] = []
+        self.warnings: list[str] = []  # the first value outside each band (action: warn)
+        self._warned: set[str] = set()
 
     def sources(self) -> list[RealPort | tuple[Instance, Port]]:
         """What each row reads after the master's columns, in column order: a port of an FMU's
@@ -152,8 +150,8 @@ class Recorder:
                        f"is outside the plausible band |{what}| <= {limit:g} (limits:)")
             if self._stop:
                 raise RunFailure(problem)
-            if not any(w.startswith(name + " ") for w in self.warnings):
-                log.warning(problem)
+            if what not in self._warned:
+                self._warned.add(what)
                 self.warnings.append(problem)
 
     def _bands(self, limits: Limits | None) -> list[tuple[np.ndarray, float, str]]:

@@ -91,6 +91,8 @@ def target(out_dir: Path, name: str) -> Path:
     """The result file ``name`` inside the output folder; a name reaching outside it (absolute,
     or through ``..``) is refused."""
     relative = Path(name)
+    if not name.isprintable() or not name.strip():
+        raise ResultError(f"output: {name!r}: not a file name")
     if relative.is_absolute() or ".." in relative.parts or not relative.parts:
         raise ResultError(f"output: {name}: a result file is named relative to the output folder "
                           f"({out_dir}), inside it")

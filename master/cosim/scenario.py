@@ -269,10 +269,11 @@ def _read_chain(path: Path, seen: list[Path]) -> dict:
 
 def _absolute_paths(data: dict, directory: Path) -> None:
     """Make the file paths of one scenario file relative to that file, before files are merged."""
-    for name, spec in (data.get("fmus") or {}).items():
+    fmus, tables = data.get("fmus"), data.get("tables")
+    for name, spec in (fmus.items() if isinstance(fmus, dict) else ()):
         if isinstance(spec, str) and is_fmu_path(spec):
-            data["fmus"][name] = str((directory / spec).resolve())
-    for table in (data.get("tables") or {}).values():
+            fmus[name] = str((directory / spec).resolve())
+    for table in (tables.values() if isinstance(tables, dict) else ()):
         if isinstance(table, dict) and isinstance(table.get("file"), str):
             table["file"] = str((directory / table["file"]).resolve())
 

@@ -56,3 +56,113 @@ def test_unknown_format_is_refused_before_a_run(tmp_path):
 def test_loading_a_missing_result_is_a_clear_error(tmp_path):
     with pytest.raises(ResultError, match="not found"):
         results.load(tmp_path / "none.csv")
+
+
+# ---- atomic, verified result files --------------------------------------------------------------
+
+def test_a_table_that_does_not_match_its_sidecar_is_refused_naming_both(result, tmp_path):
+    path = results.write(result, tmp_path / "run.csv")
+    text = path.read_text().splitlines(keepends=True)
+    path.write_text("".join(text[:len(text) // 2]))  # cut, as a crash while rewriting in place did
+    with pytest.raises(ResultError, match=r"run.csv does not match its sidecar run.json"):
+        results.load(path)
+
+
+def test_a_table_without_a_sidecar_is_not_a_result(result, tmp_path):
+    path = results.write(result, tmp_path / "run.csv")
+    results.sidecar(path).unlink()
+    with pytest.raises(ResultError, match="no sidecar run.json"):
+        results.load(path)
+
+
+def test_a_crash_between_the_two_renames_leaves_the_new_result(result, tmp_path, monkeypatch):
+    path = results.write(result, tmp_path / "run.csv")
+    old_sidecar = results.sidecar(path).read_text()
+    renames = []
+
+    def crash_at_the_second(source, target):
+        renames.append(target)
+        if len(renames) == 2:
+            raise KeyboardInterrupt  # the process dies here
+        real_replace(source, target)
+
+    real_replace = results.os.replace
+    monkeypatch.setattr(results.os, "replace", crash_at_the_second)
+    shorter = results.Result(frame=result.frame.iloc[:10], scenario=None, fmus={}, statistics={})
+    with pytest.raises(KeyboardInterrupt):
+        results.write(shorter, path)
+    monkeypatch.undo()
+    assert results.sidecar(path).read_text() == old_sidecar  # the old sidecar is still there
+    assert len(results.load(path).frame) == 10               # yet the new table loads, verified
+
+
+def test_an_unfinished_write_leaves_the_previous_result(result, tmp_path):
+    path = results.write(result, tmp_path / "run.csv")
+    file = results.ResultFile(path, ["time", "x"])
+    file.append(np.zeros((5, 2)))
+    file.discard()
+    assert len(results.load(path).frame) == len(result.frame)
+    assert not list(tmp_path.glob(".*partial"))
+
+
+KILLED_WRITER = """
+import sys
+import numpy as np
+from master.cosim import results
+rows = int(sys.argv[2])
+frame = results.frame(["time", "x"], np.column_stack([np.arange(rows), np.full(rows, rows)]))
+results.write(results.Result(frame=frame, scenario=None, fmus={}, statistics={}), sys.argv[1])
+print("written", flush=True)
+"""
+
+
+def test_kill_9_at_any_moment_of_a_write_leaves_the_old_or_the_new_result(tmp_path):
+    import random
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    path = tmp_path / "run.csv"
+    subprocess.run([sys.executable, "-c", KILLED_WRITER, str(path), "1000"], check=True)
+    rng = random.Random(3)
+    for trial in range(8):
+        rows = 200_000 + trial  # a few MB: the write takes a while
+        child = subprocess.Popen([sys.executable, "-c", KILLED_WRITER, str(path), str(rows)],
+                                 stdout=subprocess.PIPE)
+        time.sleep(rng.uniform(0.3, 1.6))
+        child.send_signal(signal.SIGKILL)
+        child.wait()
+        loaded = results.load(path)  # never refused, never mixed: a whole old or new table
+        assert len(loaded.frame) in (1000, *range(200_000, rows + 1))
+        assert np.all(loaded.frame["x"] == len(loaded.frame))
+
+
+# ---- before a run -------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name", ["../x.csv", "/tmp/x.csv", "a/../../x.csv"])
+def test_result_paths_outside_the_output_folder_are_refused(tmp_path, name):
+    with pytest.raises(ResultError, match="relative to the output folder"):
+        results.target(tmp_path, name)
+
+
+def test_an_unwritable_or_file_output_folder_is_refused(tmp_path):
+    (tmp_path / "file").write_text("")
+    with pytest.raises(ResultError, match="the output folder is a file"):
+        results.check_writable(tmp_path / "file" / "run.csv")
+    (tmp_path / "run.csv").mkdir()
+    with pytest.raises(ResultError, match="the result file is a folder"):
+        results.check_writable(tmp_path / "run.csv")
+    with pytest.raises(ResultError, match="free, the result needs about"):
+        results.check_writable(tmp_path / "big.csv", expected_bytes=1 << 60)
+
+
+def test_a_second_lock_on_a_folder_names_the_holder(tmp_path):
+    import os
+
+    with results.FolderLock(tmp_path):
+        with pytest.raises(ResultError, match=f"another run \\(PID {os.getpid()}\\)"):
+            with results.FolderLock(tmp_path):
+                pass
+    with results.FolderLock(tmp_path):  # released
+        pass
