@@ -166,3 +166,49 @@ def test_a_second_lock_on_a_folder_names_the_holder(tmp_path):
                 pass
     with results.FolderLock(tmp_path):  # released
         pass
+
+
+# ---- streaming ----------------------------------------------------------------------------------
+
+@pytest.mark.slow
+def test_a_streamed_run_holds_one_chunk_of_rows_however_long_it_is(write_scenario, tmp_path,
+                                                                   monkeypatch):
+    """The recorder's memory is one chunk: ten times the rows leave the Python heap's peak the
+    same (within a chunk), while the rows kept in memory would grow tenfold."""
+    import tracemalloc
+
+    from master.cosim import recording
+
+    monkeypatch.setattr(recording, "CHUNK_VALUES", 1 << 14)  # 128 kB chunks
+    peaks = {}
+    for stop in (1.0, 10.0):
+        system = master.bind(scenario.load(write_scenario(two_mass(stop=stop))))
+        tracemalloc.start()
+        streamed = simulation.run(system, output=tmp_path / f"run{stop:g}.csv")
+        peaks[stop] = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        assert streamed.completed and results.load(streamed.path).frame.shape[0] == stop * 1000 + 1
+    rows_10s = 10_001 * 66 * 8  # 5.3 MB
+    assert peaks[10.0] - peaks[1.0] < rows_10s / 10, peaks
+
+
+def resident_mb() -> float:
+    """This process's resident memory now [MB]."""
+    import os
+
+    pages = int(open("/proc/self/statm").read().split()[1])
+    return pages * os.sysconf("SC_PAGE_SIZE") / 1e6
+
+
+@pytest.mark.slow
+def test_1000_short_runs_in_one_process_keep_memory_flat(write_scenario, tmp_path):
+    system = master.bind(scenario.load(write_scenario(two_mass(stop=0.01))))
+    resident = []
+    for i in range(1000):
+        run = simulation.run(system, output=tmp_path / "run.csv")
+        assert run.completed
+        if i in (99, 999):
+            resident.append(resident_mb())
+    assert resident[1] - resident[0] < 10, resident  # MB over 900 runs
+    assert len(results.load(tmp_path / "run.csv").frame) == 11
+    assert not list(tmp_path.glob(".*partial"))
