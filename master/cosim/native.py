@@ -29,6 +29,7 @@ import numpy as np
 from master.cosim.binding import System
 from master.cosim.executor import Progress, steps_total
 from master.cosim.network import Network
+from master.cosim import results
 from master.cosim.recording import Recorder
 from master.cosim.schedule import Op, Schedule
 from master.cosim.statistics import Statistics
@@ -305,8 +306,9 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
             recorder.count = state.rows
             recorder.check()  # the rows of this call: finite, inside the scenario's limits
             if code == _RECORD_FULL:
-                recorder.flush()
-                state.rows = recorder.count
+                with results.signals_deferred():  # the loop's count and the recorder's agree
+                    recorder.flush()
+                    state.rows = recorder.count
             elif code == _FMI_FAILED:
                 raise plan.fmi_error(state)
             elif code == _JOINT_SINGULAR:

@@ -108,12 +108,14 @@ class Recorder:
         self.finish()
 
     def finish(self) -> None:
-        """Hand on the chunk's rows as they are (the run ended) and start an empty one."""
-        if self.count:
-            self.sink(self.data[:self.count])
-            self._flushed_time = float(self.data[self.count - 1, 0])
-        self.flushed += self.count
-        self.count = self.checked = 0
+        """Hand on the chunk's rows as they are (the run ended) and start an empty one; Ctrl-C
+        and SIGTERM wait, so that the chunk is handed on whole and counted once."""
+        with results.signals_deferred():
+            if self.count:
+                self.sink(self.data[:self.count])
+                self._flushed_time = float(self.data[self.count - 1, 0])
+            self.flushed += self.count
+            self.count = self.checked = 0
 
     def record(self, t: float, h: float, iterations: int, energy_residual: float) -> None:
         if self.count == len(self.data):

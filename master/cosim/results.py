@@ -10,6 +10,7 @@ run's status, the resolved scenario, the FMUs' GUIDs and checksums, package vers
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import fcntl
 import hashlib
@@ -203,7 +204,6 @@ class ResultFile:
         self.path = Path(path)
         check_writable(self.path)
         self.columns = list(columns)
-        self.rows = 0
         self.partial = self.path.with_name(f".{self.path.name}{_PARTIAL}")
         self._parquet = None
         if self.path.suffix == ".csv":
@@ -220,7 +220,9 @@ class ResultFile:
         self._parquet = pq.ParquetWriter(self.partial, self._schema)
 
     def append(self, rows: np.ndarray) -> None:
-        """Write rows (a 2-D array in column order) as one chunk."""
+        """Write rows (a 2-D array in column order) as one chunk (its caller holds Ctrl-C and
+        SIGTERM back meanwhile, :func:`signals_deferred`, so that only whole chunks are written and
+        none twice). The sidecar's row count is taken from the file at the commit."""
         if not len(rows):
             return
         if self._parquet is not None:
@@ -228,23 +230,19 @@ class ResultFile:
             self._parquet.write_table(pa.Table.from_arrays(
                 [pa.array(rows[:, i]) for i in range(rows.shape[1])], schema=self._schema))
         else:
-            pd.DataFrame(rows).to_csv(self._file, header=False, index=False, float_format="%.17g")
-            self._file.flush()
-        self.rows += len(rows)
+            self._file.write(pd.DataFrame(rows).to_csv(header=False, index=False,
+                                                       float_format="%.17g"))
 
     def commit(self, result: Result) -> Path:
         """Make the written rows the result at ``path``, with ``result``'s metadata (Ctrl-C and
         SIGTERM wait until it is done: a commit is short and never left half-way)."""
-        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-        try:
+        with signals_deferred():
             return self._commit(result)
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
 
     def _commit(self, result: Result) -> Path:
         self._close()
         meta = _metadata(result, self.columns)
-        meta["rows"], meta["sha256"] = self.rows, _sha256(self.partial)
+        meta["sha256"], meta["rows"] = _sha256(self.partial), _rows(self.partial)
         text = json.dumps(_finite(meta), indent=2, default=_json_default, allow_nan=False)
         pending = _pending_sidecar(self.path)
         _write_synced(pending, text + "\n")
@@ -271,6 +269,17 @@ class ResultFile:
             self._file.flush()
             os.fsync(self._file.fileno())
             self._file.close()
+
+
+@contextlib.contextmanager
+def signals_deferred():
+    """Ctrl-C and SIGTERM held back (delivered at the end), so that what is written inside is
+    written whole (a chunk of rows takes a second or two at most)."""
+    blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
 
 
 def write(result: Result, path: Path) -> Path:
@@ -309,6 +318,15 @@ def _sha256(path: Path) -> str:
         for block in iter(lambda: handle.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
+
+
+def _rows(path: Path) -> int:
+    """The rows of a table file: CSV lines after the header, or Parquet's row count."""
+    if path.suffix == ".parquet" or path.name.endswith(".parquet" + _PARTIAL):
+        import pyarrow.parquet as pq
+        return pq.ParquetFile(path).metadata.num_rows
+    with open(path, "rb") as handle:
+        return sum(block.count(b"\n") for block in iter(lambda: handle.read(1 << 20), b"")) - 1
 
 
 # ---- reading -------------------------------------------------------------------------------------
