@@ -20,10 +20,11 @@ from master.cosim.binding import System
 from master.cosim.joint_step import JointStepper
 from master.cosim.network import Network
 from master.cosim.recording import Recorder
-from master.cosim.scenario import Scenario
+from master.cosim.scenario import Adaptive, Scenario
 from master.cosim.schedule import Op, Schedule
 from master.cosim.statistics import Statistics
 from master.errors import RunFailure
+from master.fmu.instance import FmuError, FmuTerminated
 
 Progress = Callable[[float], None]
 
@@ -34,22 +35,44 @@ def steps_total(s: Scenario) -> int:
 
 
 def execute(schedule: Schedule, network: Network, t: float, h: float,
-            joints: dict[int, JointStepper]) -> None:
-    """Make one step's operations, from t over h (``joints``: the joint steps, by operation)."""
-    for op in schedule.operations:
+            joints: dict[int, JointStepper], first: int = 0) -> FmuTerminated | None:
+    """Make one step's operations from t over h (from the operation ``first`` on; ``joints``: the
+    joint steps, by operation). An FMU that ends the simulation does not stop the step: the others
+    finish it; returns its FmuTerminated."""
+    ended = None
+    for op in schedule.operations[first:]:
         code = op.code
         if code == Op.GET:
             op.port.get()
         elif code == Op.SET:
             op.port.set()
         elif code == Op.STEP:
-            network.step(op.fmu, t, h, final=True)
+            try:
+                network.step(op.fmu, t, h, final=True)
+            except FmuTerminated as end:
+                ended = ended or end
         elif code == Op.TABLES:
             network.apply_tables(t + h if op.at_end else t)
         elif code == Op.BONDS:
             network.measure_bonds()
         else:
             joints[id(op)].step(t, h)
+    return ended
+
+
+def joint_steppers(network: Network, schedule: Schedule | None) -> dict[int, JointStepper]:
+    """The joint steps of a schedule, by operation, for :func:`execute`."""
+    return {id(op): JointStepper(network, op.joint)
+            for op in (schedule.operations if schedule else []) if op.code == Op.JOINT}
+
+
+def end_early(recorder: Recorder, stats: Statistics, ended: FmuTerminated, t: float,
+              h: float) -> str:
+    """Record the last step of a run an FMU ended at its fmi2LastSuccessfulTime; returns the note."""
+    h_last = max(ended.time - t, 0.0)
+    stats.account(h_last, 1, recorder.network.bond_residual, rolls_back=False)
+    recorder.record(ended.time, h_last, 1, stats.energy_residual)
+    return str(ended)
 
 
 class _Stepper:
@@ -58,15 +81,15 @@ class _Stepper:
     def __init__(self, system: System, network: Network, schedule: Schedule | None):
         a = system.scenario.algorithm
         self.schedule = schedule
+        self.ended: FmuTerminated | None = None
         self.iterative = None if schedule is not None else algorithms.Iterative(
             a.tolerance, a.abs_tolerance, a.max_iterations, a.relaxation)
-        self.joints = {id(op): JointStepper(network, op.joint)
-                       for op in (schedule.operations if schedule else []) if op.code == Op.JOINT}
+        self.joints = joint_steppers(network, schedule)
 
     def step(self, network: Network, t: float, h: float) -> int:
         if self.iterative is not None:
             return self.iterative.step(network, t, h)
-        execute(self.schedule, network, t, h, self.joints)
+        self.ended = execute(self.schedule, network, t, h, self.joints)
         return 1
 
     @property
@@ -74,9 +97,38 @@ class _Stepper:
         return self.iterative.unconverged_steps if self.iterative else 0
 
 
+class _Retry:
+    """Adaptive steps: a step an FMU refuses (fmi2Discard, the simulation not ended) is taken again
+    from t with half the step, down to ``min_step``, with every FMU's state and the inputs of t
+    restored. Without adaptive steps, or where an FMU cannot restore its state, Discard fails."""
+
+    def __init__(self, network: Network, options: Adaptive | None):
+        self.network = network
+        self.min_step = options.min_step if options is not None else math.inf
+        self.enabled = options is not None and all(
+            i.interface.model_description.coSimulation.canGetAndSetFMUstate
+            for i in network.instances.values())
+        self.inputs = network.inputs.copy()
+
+    def save(self) -> None:
+        if self.enabled:
+            self.network.save_states()
+            self.inputs[:] = self.network.inputs
+
+    def smaller(self, error: FmuError, h: float) -> float:
+        """The step to retry with, after restoring t; raises ``error`` where there is none."""
+        if not self.enabled or error.status != 2 or h <= self.min_step * (1 + 1e-12):
+            raise error
+        self.network.restore_states()
+        self.network.inputs[:] = self.inputs
+        self.network.deliver_all()
+        return max(h / 2, self.min_step)
+
+
 def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
-        schedule: Schedule | None, progress: Progress | None) -> None:
-    """Step from start to stop; ``schedule`` is None for the iterative algorithm."""
+        schedule: Schedule | None, progress: Progress | None) -> str:
+    """Step from start to stop; ``schedule`` is None for the iterative algorithm. Returns a note
+    where an FMU ended the run early, else ""."""
     s = system.scenario
     stepper = _Stepper(system, network, schedule)
     controller = algorithms.StepController(s.algorithm.adaptive) if s.algorithm.adaptive else None
@@ -88,9 +140,19 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
     recorder.record(t, 0.0, 0, 0.0)
     next_record = s.start + interval
     last_report = time.perf_counter()
+    retry = _Retry(network, s.algorithm.adaptive)
     while (k < total) if controller is None else (t < s.stop - tiny):
         h_k = min(h, s.stop - t)
-        iterations = stepper.step(network, t, h_k)
+        retry.save()
+        try:
+            iterations = stepper.step(network, t, h_k)
+        except FmuError as error:
+            h = retry.smaller(error, h_k)
+            stats.rollbacks += 1
+            continue
+        if stepper.ended is not None:
+            stats.unconverged_steps = stepper.unconverged_steps
+            return end_early(recorder, stats, stepper.ended, t, h_k)
         k += 1
         t = s.start + k * s.step if controller is None else t + h_k
         if t > s.stop - tiny:
@@ -112,3 +174,4 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
     stats.unconverged_steps = stepper.unconverged_steps
     if progress is not None:
         progress(t)
+    return ""

@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from master.cosim.binding import System
-from master.cosim.executor import Progress, steps_total
+from master.cosim.executor import (Progress, end_early, execute, joint_steppers,
+                                   steps_total)
 from master.cosim.network import Network
 from master.cosim import results
 from master.cosim.recording import Recorder
@@ -35,7 +36,7 @@ from master.cosim.schedule import Op, Schedule
 from master.cosim.statistics import Statistics
 from master.errors import RunFailure
 from master.fmu import build
-from master.fmu.instance import FmuError, IntegerPort, RealPort
+from master.fmu.instance import FmuError, FmuTerminated, IntegerPort, RealPort
 
 log = logging.getLogger("exocosim.native")
 
@@ -85,7 +86,7 @@ class _Table(ctypes.Structure):
 
 class _Bond(ctypes.Structure):
     _fields_ = [("force_port", ctypes.c_int), ("velocity_port", ctypes.c_int),
-                ("force_out", ctypes.c_void_p), ("velocity_out", ctypes.c_void_p),
+                ("applied_port", ctypes.c_int), ("force_out", ctypes.c_void_p), ("velocity_out", ctypes.c_void_p),
                 ("force_held", ctypes.c_void_p), ("velocity_held", ctypes.c_void_p),
                 ("n", ctypes.c_int)]
 
@@ -183,11 +184,13 @@ def _compile(path: Path) -> None:
 
 
 def applies(system: System) -> bool:
-    """Whether a run uses the C executor: a fixed-step schedule, no String recorded,
-    ``algorithm.native`` on, and a C compiler at hand."""
+    """Whether a run uses the C executor: a fixed-step schedule, no String recorded, only Real
+    connections, ``algorithm.native`` on, and a C compiler at hand."""
     a = system.scenario.algorithm
     return (a.name != "iterative" and a.adaptive is None and a.native
-            and all(p.variable.type != "String" for p in system.record) and library() is not None)
+            and all(p.variable.type != "String" for p in system.record)
+            and all(w.target.variable.type == "Real" for w in system.wires)
+            and library() is not None)
 
 
 # ---- one run ----------------------------------------------------------------------------------
@@ -204,6 +207,7 @@ class _Plan:
         self.joint_work: list[np.ndarray] = []
         operations = [(int(op.code), self._operand(system, op)) for op in schedule.operations]
         bonds = [_Bond(self._port(b.force_port), self._port(b.velocity_port),
+                       self._port(b.applied_port) if b.applied_port else -1,
                        b.force_out.ctypes.data, b.velocity_out.ctypes.data,
                        b.force_held.ctypes.data, b.velocity_held.ctypes.data, len(b.force_held))
                  for b in network.bonds]
@@ -272,6 +276,18 @@ class _Plan:
         self.loop.rows = self.recorder.data.ctypes.data
         self.loop.row_capacity = len(self.recorder.data)
 
+    def ended(self, state: _State) -> FmuTerminated:
+        """The FMU that ended the simulation in the failed step; raises the error of any other
+        failure."""
+        if state.failed_code == Op.STEP:
+            instance = self.network.instances[self.network.names[state.failed_index]]
+            try:
+                instance.raise_step_failure(state.t, min(self.loop.step, self.loop.stop - state.t),
+                                            state.fmi_status)
+            except FmuTerminated as end:
+                return end
+        raise self.fmi_error(state)
+
     def fmi_error(self, state: _State) -> FmuError:
         """The error of the FMI call that failed, as the Python executor would raise it."""
         code, index = state.failed_code, state.failed_index
@@ -289,8 +305,9 @@ class _Plan:
 
 
 def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
-        schedule: Schedule, progress: Progress | None) -> None:
-    """Step from start to stop in C (the run loop of :func:`master.cosim.simulation.run`)."""
+        schedule: Schedule, progress: Progress | None) -> str:
+    """Step from start to stop in C (the run loop of :func:`master.cosim.simulation.run`). Where an
+    FMU ends the simulation, the Python executor finishes that step; returns its note, else ""."""
     lib = library()
     plan = _Plan(system, network, recorder, schedule)
     s = system.scenario
@@ -299,6 +316,7 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
                    rows=recorder.count, step_min=math.inf)
     last_report = time.perf_counter()
     code = _PAUSED
+    ended = None
     try:
         while code != _DONE:
             code = lib.native_run(ctypes.byref(plan.loop), ctypes.byref(state),
@@ -310,7 +328,8 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
                     recorder.flush()
                     state.rows = recorder.count
             elif code == _FMI_FAILED:
-                raise plan.fmi_error(state)
+                ended = plan.ended(state)
+                break
             elif code == _JOINT_SINGULAR:
                 raise RunFailure(f"the joint step of {' and '.join(system.joint.sides)} is singular "
                                  f"at t = {state.t:.9g} s (a negative stiffness or damping at the "
@@ -332,5 +351,12 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
         stats.energy_residual_abs = state.energy_residual_abs
         stats.power_residual_max = state.power_residual_max
         stats.step_min, stats.step_max = state.step_min, state.step_max
+    if ended is not None:
+        h = min(s.step, s.stop - state.t)
+        rest = 1 + next(i for i, op in enumerate(schedule.operations)
+                        if op.code == Op.STEP and op.fmu == ended.fmu)
+        execute(schedule, network, state.t, h, joint_steppers(network, schedule), rest)
+        return end_early(recorder, stats, ended, state.t, h)
     if progress is not None:
         progress(state.t)
+    return ""

@@ -22,7 +22,7 @@ import numpy as np
 from fmpy import calloc, extract, free
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2FMUstate, fmi2False,
-                       fmi2True)
+                       fmi2LastSuccessfulTime, fmi2Terminated, fmi2True)
 from fmpy.logging import addLoggerProxy
 
 from master.fmu.interface import Interface, InterfaceError, Variable
@@ -41,6 +41,18 @@ class FmuError(RunFailure):
         detail = f": {message}" if message else ""
         super().__init__(f"{fmu}: {call} returned {name}{detail}")
         self.fmu, self.call, self.status, self.message = fmu, call, status, message
+
+
+class FmuTerminated(RunFailure):
+    """An FMU that ended the simulation itself: fmi2DoStep returned Discard and
+    fmi2GetBooleanStatus(fmi2Terminated) is true; ``time`` is its fmi2LastSuccessfulTime.
+
+    A fixed-step run ends there normally; an algorithm that cannot end early reports it as a
+    failure (hence a RunFailure)."""
+
+    def __init__(self, fmu: str, time: float):
+        super().__init__(f"{fmu} ended the simulation at t = {time:.9g} s")
+        self.fmu, self.time = fmu, time
 
 
 class MessageLog:
@@ -228,9 +240,12 @@ class Instance:
                   "Enumeration": self.slave.getInteger, "Boolean": self.slave.getBoolean,
                   "String": self.slave.getString}[variable.type]
         try:
-            return getter(variable.vrs)
+            values = getter(variable.vrs)
         except Exception:
             raise FmuError(self.name, f"getting {variable.name}", 3, self.last_error()) from None
+        if variable.type == "String":  # FMPy returns the C strings' bytes
+            return [v.decode(errors="replace") if v is not None else "" for v in values]
+        return values
 
     def real_port(self, vrs: list[int], buffer: np.ndarray) -> "RealPort":
         """Fast get/set of Real value references into/from ``buffer`` (float64, len(vrs))."""
@@ -242,7 +257,23 @@ class Instance:
         """One communication step; ``final`` promises no rollback before ``t`` (FMI's noSet...)."""
         status = self._do_step(self.component, t, h, fmi2True if final else fmi2False)
         if status > 1:
-            raise FmuError(self.name, f"fmi2DoStep(t={t:.9g}, h={h:.3g})", status, self.last_error())
+            self.raise_step_failure(t, h, status)
+
+    def raise_step_failure(self, t: float, h: float, status: int):
+        """Raise what a failed fmi2DoStep from t over h means: FmuTerminated where the FMU ended the
+        simulation (Discard with fmi2Terminated), else FmuError."""
+        if status == 2 and self._status(self.slave.getBooleanStatus, fmi2Terminated, False):
+            raise FmuTerminated(self.name, self._status(self.slave.getRealStatus,
+                                                        fmi2LastSuccessfulTime, t))
+        raise FmuError(self.name, f"fmi2DoStep(t={t:.9g}, h={h:.3g})", status, self.last_error())
+
+    @staticmethod
+    def _status(inquire, kind: int, default):
+        """A status the FMU may not provide (FMPy raises where the call does not return OK)."""
+        try:
+            return inquire(kind)
+        except Exception:  # noqa: BLE001 - an FMU without the status inquiry
+            return default
 
     def step_addresses(self) -> tuple[int, int]:
         """Component and fmi2DoStep as C addresses (for a loop outside Python)."""

@@ -75,14 +75,19 @@ class Run:
 
 def load_run(path: Path | str) -> Run:
     """Load a result file and recognise what kind of run it was."""
-    result = results.load(path)
+    return recognise(Path(path).stem, results.load(path))
+
+
+def recognise(name: str, result: results.Result) -> Run:
+    """What kind of run a result is; its ``scenario`` is the resolved scenario as a dict (as a result
+    file stores it)."""
     scenario = result.scenario or {}
     fmus = scenario.get("fmus") or {}
     human = (scenario.get("parameters") or {}).get("human", {})
     frame = result.frame
     process_columns = [c for c in frame.columns if c.startswith("process.F_Ee[")]
     process = bool(process_columns) and bool(np.any(frame[process_columns].to_numpy() != 0))
-    return Run(name=Path(path).stem, result=result,
+    return Run(name=name, result=result,
                controller=human.get("mode") if "human" in fmus else None,
                exoskeleton="exoskeleton" in fmus, process=process)
 
@@ -190,3 +195,20 @@ def drilling_windows(run: Run) -> list[tuple[float, float]]:
     if on[-1]:
         ends.append(t[-1])
     return list(zip(starts, ends))
+
+
+# ---- saturation and passive force ---------------------------------------------------------------
+
+SATURATED = 0.99
+"""An activation at or above this is saturated (the muscle-force loop of eq. 9 cannot raise it)."""
+
+
+def saturated_share(run: Run) -> np.ndarray:
+    """Share of the recorded samples at which each muscle's u >= SATURATED (0..1, per muscle)."""
+    return np.mean(run.vector("human.u") >= SATURATED, axis=0)
+
+
+def peak_passive_force(run: Run) -> np.ndarray:
+    """Largest passive force F_M(u = 0) per muscle over the run [N]: F_M - u Ψ, the force the
+    fibres carry beyond the active part (eq. 4, Ψ = ∂F_M/∂u)."""
+    return np.max(run.vector("human.F_M") - run.vector("human.u") * run.vector("human.Psi"), axis=0)

@@ -3,6 +3,9 @@
 PNG figures equivalent to the paper's (Kuehn et al. 2018):
 
 - ``fig06_coupling_stiffness.png``: offset H_c - E_c over time and its peak vs. the coupling stiffness;
+- ``fig06_paper_y.png``: Fig. 6 as the paper plots it, y of H_c and of E_c over time per stiffness;
+- ``fig_scapulohumeral_rhythm.png``: the scapula's upward rotation against humeral elevation, of the
+  demonstration and the main run, beside the slope of de Groot & Brand (2001);
 - ``fig08_pca.png``: explained variance and reconstruction error of the synergies for s = 1..12;
 - ``fig09_latent_tracking.png``: q_L desired and simulated, the drilling windows shaded, the process wrench;
 - ``fig10_muscle_effort.png``: ξ per muscle for the assistance / process combinations (eq. 16);
@@ -15,17 +18,23 @@ and ``summary.md`` with the numbers. Each figure is drawn from those of the give
 from __future__ import annotations
 
 import argparse
+import os
+import traceback
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import matplotlib
 
 matplotlib.use("Agg")  # files only, no display
+# Titles at a fixed height: placing them automatically measures every tick label of every panel.
+matplotlib.rcParams["axes.titley"] = 1.0
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from master.cosim import results  # noqa: E402
 from master.errors import EXIT_OK  # noqa: E402
+from master.fmu import build, declaration  # noqa: E402
 from master.paper import analysis, topology  # noqa: E402
 from master.paper.analysis import AnalysisError, Run  # noqa: E402
 from master.paper.demonstration import DEFAULT_MODEL, SYNERGY_FILE  # noqa: E402
@@ -37,6 +46,8 @@ if TYPE_CHECKING:
 PAPER_K_T = 5000.0                  # N/m, the paper's translational coupling stiffness (Fig. 6)
 PAPER_K_R = np.degrees(2860.0)      # N m/rad: 2.86 kN m/deg, its rotational stiffness
 DPI = 120
+FEW_TICKS = lambda: MaxNLocator(nbins=4)  # noqa: E731
+JOINT_SPAN = 5.0    # deg: the least y-range of a joint-angle panel, so that noise is not magnified
 SHADE = dict(color="0.85", zorder=0)   # drilling windows
 
 # The four runs of Fig. 10, all under latent-space control: (exoskeleton, process wrench) -> label.
@@ -68,15 +79,17 @@ def effort_cases(runs: list[Run]) -> dict[tuple[bool, bool], Run]:
     return {key: run for key, run in cases.items() if run is not None}
 
 
-def muscle_names(count: int) -> list[str]:
-    """Names of the human model's muscle elements (its tendons, in the FMU's order)."""
-    import mujoco
+def joint_labels(names: list[str]) -> list[str]:
+    """``GH_z`` -> ``GH_z (glenohumeral, humeral elevation)``, as the human's model.yaml names its
+    joints; a name it does not list stays as it is."""
+    joints = declaration.load(build.SOURCES / "human" / "model.yaml").element_lists.get("joint", [])
+    labels = {e.name: e.label for e in joints}
+    return [labels.get(name, name) for name in names]
 
-    try:
-        model = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
-        names = [model.tendon(i).name for i in range(model.ntendon)]
-    except ValueError:
-        names = []
+
+def muscle_names(count: int) -> list[str]:
+    """Names of the human FMU's muscles, in its order (declared in its model.yaml)."""
+    names = declaration.load(build.SOURCES / "human" / "model.yaml").names("muscle")
     return names if len(names) == count else [f"muscle {i + 1}" for i in range(count)]
 
 
@@ -86,9 +99,49 @@ def _shade(ax, windows) -> None:
 
 
 def _save(fig, path: Path) -> Path:
-    fig.savefig(path, dpi=DPI, bbox_inches="tight")
+    """Write a figure; where the system can fork, a child process draws and writes it (drawing is
+    most of a figure's time) while this one builds the next figure. :func:`_drawn` waits for them.
+
+    Each figure lays itself out with fixed margins: matplotlib's tight bounding box and
+    tight_layout measure every text and were most of a run's figure time."""
+    if not hasattr(os, "fork"):
+        _write(fig, path)
+    else:
+        pid = os.fork()
+        if pid == 0:
+            _write_and_exit(fig, path)
+        _drawing.append((pid, path))
     plt.close(fig)
     return path
+
+
+def _write(fig, path: Path) -> None:
+    fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": 1})   # fast; files a third larger
+
+
+def _write_and_exit(fig, path: Path) -> None:
+    """In the child: write the figure, say why not if it fails, and end the process."""
+    code = 0
+    try:
+        _write(fig, path)
+    except BaseException:  # noqa: BLE001 - the child reports and exits, whatever happened
+        traceback.print_exc()
+        code = 1
+    os._exit(code)
+
+
+_drawing: list[tuple[int, Path]] = []   # (child process, its figure) still drawing
+
+
+def _drawn() -> None:
+    """Wait for every figure being drawn; fail if one could not be."""
+    failed = []
+    while _drawing:
+        pid, path = _drawing.pop()
+        if os.waitpid(pid, 0)[1] != 0:
+            failed.append(path.name)
+    if failed:
+        raise RuntimeError(f"drawing {', '.join(failed)} failed (see the error above)")
 
 
 # ---- figures ----------------------------------------------------------------------------------------
@@ -98,7 +151,8 @@ def figure_stiffness(runs: list[Run], path: Path) -> Path:
     runs = sorted(runs, key=lambda r: analysis.stiffness(r)[0])
     k_t, k_r = np.array([analysis.stiffness(r) for r in runs]).T
     peaks = [analysis.coupling_peaks(r, analysis.motion_start(r)) for r in runs]
-    fig = plt.figure(figsize=(11, 7.5))
+    fig = plt.figure(figsize=(13, 7.5))
+    fig.subplots_adjust(left=0.07, right=0.7, top=0.94, bottom=0.08, hspace=0.35, wspace=0.3)
     top = fig.add_subplot(2, 1, 1)
     for run, kt, kr in zip(runs, k_t, k_r):
         offset = np.linalg.norm(run.vector("coupling.r"), axis=1)
@@ -117,14 +171,14 @@ def figure_stiffness(runs: list[Run], path: Path) -> Path:
         ax.axvline(paper, color="0.4", linestyle="--", label="the paper's")
         ax.legend(fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
     return _save(fig, path)
 
 
 def figure_pca(synergies: Synergies, path: Path) -> Path:
     """Fig. 8: variance share per direction, cumulative share and reconstruction error vs. s."""
     s_values = np.arange(1, synergies.explained.size + 1)
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig, ax = plt.subplots(figsize=(8, 5))
+    fig.subplots_adjust(left=0.09, right=0.89, top=0.92, bottom=0.24)
     ax.bar(s_values, 100 * synergies.explained, color="C0", alpha=0.6, label="variance of direction s")
     ax.plot(s_values, 100 * synergies.cumulative, "o-", color="C0", label="cumulative variance")
     ax.axhline(100 * synergies.threshold, color="C0", linestyle=":",
@@ -149,7 +203,9 @@ def figure_latent_tracking(run: Run, s: int, path: Path) -> Path:
     desired = analysis.table_at(run.table_file("human.q_Ld"), "q_L", run.time)[:, :s]
     actual = run.vector("human.q_L")[:, :s]
     windows = analysis.drilling_windows(run) if run.process else []
-    fig, axes = plt.subplots(s + 1, 1, figsize=(9, 2.2 * (s + 1)), sharex=True)
+    fig, axes = plt.subplots(s + 1, 1, figsize=(9, 2.2 * (s + 1) + 0.8), sharex=True)
+    fig.subplots_adjust(left=0.1, right=0.97, top=1 - 0.75 / (2.2 * (s + 1) + 0.8),
+                        bottom=0.45 / (2.2 * (s + 1) + 0.8), hspace=0.15)
     for i, ax in enumerate(axes[:s]):
         _shade(ax, windows)
         ax.plot(run.time, desired[:, i], "k--", label="desired q_L,d")
@@ -172,7 +228,6 @@ def figure_latent_tracking(run: Run, s: int, path: Path) -> Path:
     ax.set(xlabel="time [s]", ylabel="process wrench [N, N m]")
     ax.legend(fontsize=8, loc="lower right")
     ax.grid(True, alpha=0.3)
-    fig.tight_layout()
     return _save(fig, path)
 
 
@@ -183,7 +238,8 @@ def figure_effort(cases: dict[tuple[bool, bool], Run], path: Path) -> Path:
     names = muscle_names(efforts[keys[0]].size)
     width = 0.8 / len(keys)
     x = np.arange(len(names))
-    fig, ax = plt.subplots(figsize=(16, 5))
+    fig, ax = plt.subplots(figsize=(16, 6))
+    fig.subplots_adjust(left=0.05, right=0.99, top=0.82, bottom=0.25)
     for k, key in enumerate(keys):
         label, colour = EFFORT_CASES[key]
         ax.bar(x + (k - (len(keys) - 1) / 2) * width, efforts[key], width, color=colour,
@@ -199,29 +255,41 @@ def figure_effort(cases: dict[tuple[bool, bool], Run], path: Path) -> Path:
     return _save(fig, path)
 
 
-def figure_joints(controllers: dict[str, Run], joints: list[str], path: Path) -> Path:
-    """Fig. 11: the 12 joint angles, demonstrated and under each controller."""
+def figure_joints(controllers: dict[str, Run], joints: list[str], path: Path,
+                  span: float = JOINT_SPAN) -> Path:
+    """Fig. 11: the 12 joint angles, demonstrated and under each controller; each panel spans at
+    least ``span`` degrees (0: matplotlib's automatic range)."""
     reference = next(iter(controllers.values()))
     demo_time, demo = analysis.table(analysis.demonstration_file(reference), "q_demo")
     windows = analysis.drilling_windows(reference) if reference.process else []
-    fig, axes = plt.subplots(3, 4, figsize=(15, 8), sharex=True)
+    labels = joint_labels(joints)
+    fig, axes = plt.subplots(3, 4, figsize=(15, 8.5), sharex=True)
+    fig.subplots_adjust(left=0.05, right=0.99, top=0.86, bottom=0.07, hspace=0.3, wspace=0.25)
     for j, ax in enumerate(axes.flat):
         _shade(ax, windows)
         ax.plot(demo_time, np.degrees(demo[:, j]), "k--", linewidth=1.2, label="q_H,demo")
         for (controller, run), colour in zip(controllers.items(), ("C0", "C1")):
             ax.plot(run.time, np.degrees(run.vector("human.q_H")[:, j]), color=colour,
                     linewidth=1, label=f"q_H,{controller[0].upper()} ({controller}-space control)")
-        ax.set_title(joints[j], fontsize=10)
+        ax.set_title(labels[j], fontsize=9)
+        ax.set_ylabel("angle [deg]", fontsize=8)
         ax.grid(True, alpha=0.3)
-    for ax in axes[:, 0]:
-        ax.set_ylabel("angle [deg]")
+        ax.yaxis.set_major_locator(FEW_TICKS())   # fewer ticks: most of the figure's time
+        _least_span(ax, span)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    fig.tight_layout(rect=(0, 0, 1, 0.91))   # room above for the title and the legend
     fig.suptitle(f"Joint angles ({reference.conditions}; grey: drilling)", y=0.99)
     handles, labels = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.955), ncol=3)
     return _save(fig, path)
+
+
+def _least_span(ax, span: float) -> None:
+    """Widen the y-range about its middle to at least ``span``."""
+    low, high = ax.get_ylim()
+    if high - low < span:
+        middle = 0.5 * (low + high)
+        ax.set_ylim(middle - 0.5 * span, middle + 0.5 * span)
 
 
 # ---- summary ----------------------------------------------------------------------------------------
@@ -244,7 +312,9 @@ def summary(runs: list[Run], failed: list[Run], synergies: Synergies | None) -> 
                   f"joint variance (threshold {100 * synergies.threshold:g} %); RMS reconstruction "
                   f"error {np.degrees(synergies.rmse[s - 1]):.3f} deg. The paper finds s = 2.", ""]
     return "\n".join(lines + _tracking_section(runs, synergies) + _effort_section(runs)
-                     + _coupling_section(runs)) + "\n"
+                     + _variants_section(runs) + _claims_section(runs, synergies)
+                     + _saturation_section(runs) + _coupling_section(runs)
+                     + _energy_section(runs)) + "\n"
 
 
 def _tracking_section(runs: list[Run], synergies: Synergies | None) -> list[str]:
@@ -321,10 +391,138 @@ def _coupling_section(runs: list[Run]) -> list[str]:
     return lines
 
 
+def _variants_section(runs: list[Run]) -> list[str]:
+    """Total effort of every latent-control run with the exoskeleton (the process-wrench direction
+    and grip-stiffness variants beside the paper's runs), against the run without process wrench."""
+    variants = [r for r in runs if r.controller == "latent" and r.exoskeleton]
+    reference = pick(runs, "latent", True, False)
+    if len(variants) < 2 or reference is None:
+        return []
+    base = float(analysis.effort(reference).sum())
+    rows = [[r.name, (r.result.scenario or {}).get("description", ""),
+             f"{analysis.effort(r).sum():.2f}", f"{100 * (analysis.effort(r).sum() - base) / base:+.1f} %"]
+            for r in variants]
+    return ["## Effort of the variants (latent-space control, exoskeleton)", "",
+            *_table(["run", "what it varies", "total ξ [s]", f"vs. {reference.name}"], rows), ""]
+
+
+def _claims_section(runs: list[Run], synergies: Synergies | None) -> list[str]:
+    """The paper's claims (Sec. V) and what these runs give."""
+    rows = []
+    if synergies is not None:
+        rows.append(["two latent dimensions suffice (Fig. 8)",
+                     f"s = {synergies.s} at {100 * synergies.threshold:g} % of the variance"])
+    latent, joint = pick(runs, "latent", True, True), pick(runs, "joint", True, True)
+    if latent and joint:
+        rows.append(["latent- and joint-space control track nearly the same (Fig. 11)",
+                     f"joint RMSE {np.degrees(analysis.rms(analysis.joint_errors(latent))):.3f} / "
+                     f"{np.degrees(analysis.rms(analysis.joint_errors(joint))):.3f} deg"])
+    totals = {k: float(analysis.effort(r).sum()) for k, r in effort_cases(runs).items()}
+    for process in (True, False):
+        if (True, process) in totals and (False, process) in totals:
+            rows.append([f"the exoskeleton reduces the effort significantly (Fig. 10, "
+                         f"{'with' if process else 'without'} process wrench)",
+                         f"{analysis.reduction(totals[(False, process)], totals[(True, process)]):.1f} %"
+                         " reduction"])
+    for exoskeleton in (True, False):
+        if (exoskeleton, True) in totals and (exoskeleton, False) in totals:
+            change = 100 * (totals[(exoskeleton, True)] / totals[(exoskeleton, False)] - 1)
+            rows.append([f"the process wrench needs slightly smaller effort (Fig. 10, "
+                         f"{'with' if exoskeleton else 'without'} exoskeleton)",
+                         f"{change:+.1f} % ({'smaller' if change < 0 else 'larger'})"])
+    if not rows:
+        return []
+    return ["## The paper's claims and these runs", "", *_table(["claim (Kuehn et al. 2018)", "here"], rows),
+            ""]
+
+
+def _saturation_section(runs: list[Run]) -> list[str]:
+    """Per muscle: share of the run at u >= 0.99 and the peak passive force, for every run that
+    recorded them."""
+    human = [r for r in runs if r.controller in ("latent", "joint") and "human.u[1]" in r.frame]
+    if not human:
+        return []
+    shares = {r.name: analysis.saturated_share(r) for r in human}
+    passive = {r.name: analysis.peak_passive_force(r) for r in human
+               if "human.F_M[1]" in r.frame and "human.Psi[1]" in r.frame}
+    names = muscle_names(next(iter(shares.values())).size)
+    over = {n: [names[i] for i in np.flatnonzero(s > 0.02)] for n, s in shares.items()}
+    lines = [f"## Saturation and passive force", "",
+             f"Share of the recorded samples at u >= {analysis.SATURATED} per muscle [%] (the bound "
+             "is 2 %), and the peak passive force F_M - u Ψ [N] where recorded.", ""]
+    lines += [f"- {name}: {', '.join(m) if m else 'no element'} above 2 %" for name, m in over.items()]
+    header = ["muscle"] + [f"u >= 0.99, {n}" for n in shares] + [f"passive [N], {n}" for n in passive]
+    rows = [[m] + [f"{100 * s[i]:.1f}" for s in shares.values()]
+            + [f"{p[i]:.0f}" for p in passive.values()] for i, m in enumerate(names)]
+    return lines + ["", *_table(header, rows), ""]
+
+
+def _energy_section(runs: list[Run]) -> list[str]:
+    """The co-simulation's energy residual of every run with power bonds."""
+    rows = [[r.name, f"{r.result.statistics['energy_residual']:.3g}",
+             f"{r.result.statistics['energy_residual_abs']:.3g}"]
+            for r in runs if "energy_residual_abs" in r.result.statistics
+            and any(c.startswith("master.power_residual.") for c in r.frame.columns)]
+    if not rows:
+        return []
+    return ["## Energy residual of the co-simulation", "",
+            "How to read it: the energy the coupling computed it exchanged minus what the hand and "
+            "the handle report they received (Σ (P_coupling - P_side) h over the power bonds); it "
+            "is energy the co-simulation itself made or lost, and shrinks with the communication "
+            "step (docs/master.md).", "",
+            *_table(["run", "energy residual [J]", "Σ |residual| h [J]"], rows), ""]
+
+
+def figure_stiffness_paper(runs: list[Run], path: Path) -> Path:
+    """Fig. 6 as the paper plots it: y of H_c (the prescribed hand) and of E_c over time."""
+    runs = sorted(runs, key=lambda r: analysis.stiffness(r)[0])
+    fig, ax = plt.subplots(figsize=(9, 5))
+    fig.subplots_adjust(left=0.1, right=0.97, top=0.92, bottom=0.11)
+    hand = runs[0].vector("coupling.hand_pose")[:, 1]
+    ax.plot(runs[0].time, hand, color="k", linewidth=2, label="y of H_c (hand)")
+    for run in runs:
+        kt, kr = analysis.stiffness(run)
+        ax.plot(run.time, run.vector("exoskeleton.handle_pose")[:, 1], linestyle="--",
+                label=f"y of E_c, k_t = {kt:.3g} N/m, k_r = {kr:.3g} N m/rad")
+    ax.set(xlabel="time [s]", ylabel="y [m] (world)", title="Fig. 6: hand H_c and handle E_c along y")
+    ax.legend(fontsize=7)
+    ax.grid(True, alpha=0.3)
+    return _save(fig, path)
+
+
+def figure_rhythm(run: Run, path: Path) -> Path:
+    """Scapular upward rotation S_z against thoracohumeral elevation H_z: the demonstration, the run,
+    and what the regression of de Groot & Brand (2001) predicts from the demonstration's humeral
+    angles (its slopes from the demonstration's start, master/paper/shoulder_rhythm.py)."""
+    import mujoco
+
+    from master.paper.shoulder_rhythm import SLOPES, ShoulderRhythm, upward_rotation
+
+    model = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
+    _, demo = analysis.table(analysis.demonstration_file(run), "q_demo")
+    rhythm = ShoulderRhythm(model, demo[0])
+    humerus = np.array([rhythm.angles(q)[1] for q in demo])
+    predicted = rhythm.home_girdle[3] + (humerus - rhythm.home_humerus) @ SLOPES[3]
+    H_demo, S_demo = upward_rotation(model, demo, demo[0])
+    H_run, S_run = upward_rotation(model, run.vector("human.q_H"), demo[0])
+    fig, ax = plt.subplots(figsize=(6.5, 5))
+    fig.subplots_adjust(left=0.12, right=0.97, top=0.93, bottom=0.11)
+    ax.plot(np.degrees(H_demo), np.degrees(S_demo), ".", markersize=3, label="demonstration")
+    ax.plot(np.degrees(H_run), np.degrees(S_run), ".", markersize=2, alpha=0.5, label=run.name)
+    ax.plot(np.degrees(H_demo), np.degrees(predicted), "k.", markersize=1,
+            label="de Groot & Brand (2001) for the demonstration's humeral angles")
+    ax.set(xlabel="thoracohumeral elevation H_z [deg]", ylabel="scapular upward rotation S_z [deg]",
+           title="Scapulohumeral rhythm")
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    return _save(fig, path)
+
+
 # ---- the whole report -------------------------------------------------------------------------------
 
-def report(paths: list[Path], out_dir: Path) -> list[Path]:
-    """Write every figure the given results allow, and the summary, into ``out_dir``."""
+def report(paths: list[Path], out_dir: Path, joint_span: float = JOINT_SPAN) -> list[Path]:
+    """Write every figure the given results allow, and the summary, into ``out_dir``; the joint
+    angles' panels span at least ``joint_span`` degrees (0: matplotlib's automatic range)."""
     loaded = [analysis.load_run(p) for p in paths]
     runs = [r for r in loaded if r.result.completed]
     failed = [r for r in loaded if not r.result.completed]
@@ -333,6 +531,7 @@ def report(paths: list[Path], out_dir: Path) -> list[Path]:
     sweep = [r for r in runs if r.is_stiffness_run]
     if sweep:
         written.append(figure_stiffness(sweep, out_dir / "fig06_coupling_stiffness.png"))
+        written.append(figure_stiffness_paper(sweep, out_dir / "fig06_paper_y.png"))
     main = main_run(runs)
     synergies = Synergies.load(main.table_file("human.q_Ld").parent / SYNERGY_FILE) if main else None
     if main:
@@ -346,9 +545,12 @@ def report(paths: list[Path], out_dir: Path) -> list[Path]:
         joint = pick(runs, "joint", main.exoskeleton, main.process)
         if joint:
             controllers["joint"] = joint
-        written.append(figure_joints(controllers, synergies.joints, out_dir / "fig11_joint_angles.png"))
+        written.append(figure_joints(controllers, synergies.joints,
+                                     out_dir / "fig11_joint_angles.png", joint_span))
+        written.append(figure_rhythm(main, out_dir / "fig_scapulohumeral_rhythm.png"))
     summary_path = out_dir / "summary.md"
     summary_path.write_text(summary(runs, failed, synergies))
+    _drawn()
     return written + [summary_path]
 
 
@@ -357,13 +559,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("results", type=Path, nargs="+", help="result files (.csv or .parquet)")
     parser.add_argument("--out", type=Path, default=None,
                         help="folder of the figures and summary (default: the first result's)")
+    parser.add_argument("--joint-span", type=float, default=JOINT_SPAN, metavar="DEG",
+                        help=f"least y-range of a joint-angle panel in degrees, so that noise is not "
+                             f"magnified (default {JOINT_SPAN:g}; 0: automatic)")
 
 
 def command(args: argparse.Namespace) -> int:
     """Run ``exocosim report``; returns the exit code."""
     out_dir = args.out or args.results[0].parent
     results.check_folder(out_dir)
-    for path in report(args.results, out_dir):
+    for path in report(args.results, out_dir, args.joint_span):
         print(f"wrote {path}")
     return EXIT_OK
 
