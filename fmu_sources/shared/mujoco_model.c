@@ -47,14 +47,12 @@ void mujoco_save_state(const MujocoModel *mj, void *buffer) {
     mj_getState(mj->m, mj->d, buffer, STATE_SIGNATURE);
 }
 
-static int bad_state_warnings(const mjData *d);
-
 void mujoco_load_state(MujocoModel *mj, const void *buffer) {
     mj_setState(mj->m, mj->d, buffer, STATE_SIGNATURE);
     /* The divergence check looks for new bad-state warnings since it last looked; a restored state
      * (a rollback from a divergence) starts from the warnings counted so far, so that the
      * divergence rolled back from is not reported again by the next step. */
-    mj->bad_state_warnings = bad_state_warnings(mj->d);
+    for (int w = 0; w < 3; w++) mj->bad_states[w] = mj->d->warning[mjWARN_BADQPOS + w].number;
     /* Derived quantities (site poses, tendon lengths) follow the restored positions. */
     mj_forward(mj->m, mj->d);
 }
