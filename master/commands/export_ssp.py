@@ -8,7 +8,7 @@ from pathlib import Path
 import master
 from master.commands.run import add_overrides
 from master.cosim import results, ssp
-from master.errors import EXIT_OK, UsageError
+from master.errors import EXIT_OK
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -18,8 +18,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def command(args: argparse.Namespace) -> int:
-    if args.output.suffix != ".ssp" or args.output.is_dir():
-        raise UsageError(f"{args.output}: the SSP file to write ends in .ssp")
     results.check_folder(args.output.parent)
     system = master.bind(master.load_scenario(args.scenario, args.overrides))
     print(f"wrote {ssp.export(system, args.output)}")

@@ -23,7 +23,7 @@ rms, final) over a time window, of each element or of its Euclidean norm.
 
 from __future__ import annotations
 
-import dataclasses
+import copy
 from typing import Any
 
 import numpy as np
@@ -75,7 +75,9 @@ def measure(metrics: list[str | VariableMetric], result: Result) -> dict[str, An
     scenario = result.scenario
     dumped = scenario.model_dump(mode="json", by_alias=True) if hasattr(scenario, "model_dump") \
         else scenario
-    run = analysis.recognise("sample", dataclasses.replace(result, scenario=dumped))
+    sample = copy.copy(result)
+    sample.scenario = dumped
+    run = analysis.recognise("sample", sample)
     values = {}
     for metric in metrics:
         label = metric if isinstance(metric, str) else metric.label
