@@ -29,7 +29,7 @@ record:
               coupling.F_Hc, coupling.r, coupling.phi, coupling.energy, coupling.power,
               process.F_Ee]
 output: drilling.csv
-# The plausible band (docs/master.md, "Physical sanity"): this run's coupling energy residual stays
-# within about 42 J and its hand wrench within about 20 N, 5 N m; a run far outside (an absurd
-# stiffness, a diverging exchange) stops as failed instead of completing.
+# The plausible band (docs/master.md, "Physical sanity"): far above what this run's coupling energy
+# residual and hand wrench reach; a run far outside (an absurd stiffness, a diverging exchange)
+# stops as failed instead of completing.
 limits: {energy_residual: 1000, variables: {coupling.F_Hc: 2000}}
