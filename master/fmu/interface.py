@@ -15,6 +15,7 @@ from xml.etree import ElementTree
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import fmpy
 import numpy as np
 from fmpy import read_model_description
 from fmpy.model_description import ModelDescription
@@ -50,6 +51,8 @@ class Variable:
     def feedthrough(self) -> bool:
         """An output that depends directly on inputs (declared, or by default)."""
         return self.causality == "output" and (self.dependencies is None or bool(self.dependencies))
+    # declared (min, max) per element (Real, Integer); None where none is declared
+    bounds: list[tuple[float | None, float | None]] = field(default_factory=list)
 
     @property
     def size(self) -> int:
@@ -113,6 +116,7 @@ def read(path: Path) -> Interface:
     if md.coSimulation.needsExecutionTool:
         raise InterfaceError(f"{path}: the FMU needs an external tool to run (needsExecutionTool), "
                              "which exocosim cannot start")
+    _check_binary(path, md.coSimulation.modelIdentifier)
     return Interface(path=path, model_description=md, variables=_group(md, path))
 
 
@@ -139,6 +143,25 @@ def _dependencies(md: ModelDescription, names: list[str]) -> list[str] | None:
         found.update((structured_names.split(v.name)[0], None) for v in depends
                      if v.causality == "input")
     return list(found)
+
+
+def _check_binary(path: Path, identifier: str) -> None:
+    """The FMU's shared library for this platform is in the archive and is one (an ELF, Mach-O or
+    PE file), so that a broken FMU is refused before any FMU is loaded."""
+    member = f"binaries/{fmpy.platform}/{identifier}{fmpy.sharedLibraryExtension}"
+    try:
+        with zipfile.ZipFile(path) as archive:
+            with archive.open(member) as library:
+                magic = library.read(4)
+    except KeyError:
+        raise InterfaceError(f"{path}: no binary {member} for this platform") from None
+    except (zipfile.BadZipFile, OSError) as error:
+        raise InterfaceError(f"{path}: {member} cannot be read ({error})") from None
+    if not magic.startswith(_LIBRARY_MAGIC):
+        raise InterfaceError(f"{path}: {member} is not a shared library")
+
+
+_LIBRARY_MAGIC = (b"\x7fELF", b"\xcf\xfa\xed\xfe", b"\xca\xfe\xba\xbe", b"MZ")
 
 
 def _group(md: ModelDescription, path: Path) -> dict[str, Variable]:
@@ -169,7 +192,7 @@ def _group(md: ModelDescription, path: Path) -> dict[str, Variable]:
             shape=shape, vrs=[sv.valueReference for sv in svs],
             start=None if any(s is None for s in starts) else starts, unit=unit,
             description=description, items=items, dependencies=depends,
-            element_descriptions=element_descriptions)
+            element_descriptions=element_descriptions, bounds=[_bounds(sv) for sv in svs])
     return variables
 
 
@@ -183,6 +206,16 @@ def _descriptions(texts: list[str]) -> tuple[str, list[str]]:
     if cut < 0:
         return texts[0], []
     return texts[0][:cut], [text[cut + 2:] for text in texts]
+
+
+def _bounds(sv) -> tuple[float | None, float | None]:
+    """The declared min and max of a variable, or of its declared type."""
+    if sv.type not in ("Real", "Integer"):
+        return None, None  # Enumeration values are checked against their items
+    declared = sv.declaredType
+    low = sv.min if sv.min is not None else getattr(declared, "min", None)
+    high = sv.max if sv.max is not None else getattr(declared, "max", None)
+    return (None if low is None else float(low)), (None if high is None else float(high))
 
 
 def _start(sv) -> object:

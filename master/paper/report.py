@@ -36,6 +36,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
+from master.cosim import results  # noqa: E402
 from master.errors import EXIT_OK, UsageError  # noqa: E402
 from master.fmu import build, declaration  # noqa: E402
 from master.paper import analysis, topology  # noqa: E402
@@ -654,7 +655,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def command(args: argparse.Namespace) -> int:
     """Run ``exocosim report``; returns the exit code."""
-    for path in report(args.results, args.out or args.results[0].parent, args.joint_span):
+    out_dir = args.out or args.results[0].parent
+    results.check_folder(out_dir)
+    for path in report(args.results, out_dir, args.joint_span):
         print(f"wrote {path}")
     return EXIT_OK
 
