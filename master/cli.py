@@ -12,6 +12,7 @@ import argparse
 import importlib
 import logging
 import os
+import signal
 import sys
 
 from master.errors import EXIT_INTERRUPTED, EXIT_OK, ExocosimError
@@ -28,6 +29,10 @@ COMMANDS = {
                  "make the drilling demonstration and identify its kinematic synergies"),
     "study": ("master.view.study", "run all studies of the paper's evaluation and write their report"),
     "report": ("master.paper.report", "figures and summary from result files"),
+    "static-opt": ("master.paper.static_optimization",
+                   "static optimization of a run's motion: the activations with the least sum(u^2)"),
+    "equilibrium": ("master.paper.equilibrium",
+                    "the initial posture and activations at which a scenario starts at rest"),
     "replay": ("master.view.replay", "an MP4 video (or still images) of a run in 3D"),
     "view": ("master.view.web",
              "one self-contained HTML page of a run: 3D scene, time slider, plots"),
@@ -56,21 +61,36 @@ def _module(name: str):
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``exocosim`` console script; returns the exit code."""
-    argv = sys.argv[1:] if argv is None else argv
-    asked = next((a for a in argv if not a.startswith("-")), None)   # the command's name
-    args = parser(asked if asked in COMMANDS else None).parse_args(argv)
-    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
-                        format="%(name)s: %(message)s")
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
+        return _main(argv)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _terminate(signum, frame) -> None:
+    """SIGTERM as Ctrl-C: a run stops the same way (partial results kept, FMUs freed)."""
+    raise KeyboardInterrupt
+
+
+def _main(argv: list[str] | None) -> int:
+    command = "exocosim"
+    try:
+        argv = sys.argv[1:] if argv is None else argv
+        asked = next((a for a in argv if not a.startswith("-")), None)   # the command's name
+        args = parser(asked if asked in COMMANDS else None).parse_args(argv)
+        command = f"exocosim {args.command}"
+        logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
+                            format="%(name)s: %(message)s")
         code = _module(args.command).command(args)
         if code == EXIT_OK and getattr(args, "video", False):   # run --video
             code = _module("replay").after_run(args)
         return code
     except ExocosimError as error:
-        print(f"exocosim {args.command}: {error}", file=sys.stderr)
+        print(f"{command}: {error}", file=sys.stderr)
         return error.exit_code
     except KeyboardInterrupt:
-        print("exocosim: interrupted", file=sys.stderr)
+        print(f"{command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:
         # The reader (e.g. `| head`) stopped reading: not an error of ours.

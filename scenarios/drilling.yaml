@@ -18,6 +18,12 @@ parameters:
   # The exoskeleton integrates the coupling spring in internal steps of 0.25 ms: docs/performance.md
   # gives the deviation from the monolithic reference against this step (python benchmarks/run.py).
   exoskeleton: {mode: gravity_compensation, internal_step: 0.00025}
+  # Start at rest (docs/human_fmu.md, "Starting at rest"): the posture and activations
+  # at which the controller holds the arm; to recompute them:
+  # exocosim equilibrium scenarios/drilling.yaml --write
+  human:
+    q_H0: [-0.5954891182, 0.1394946132, 0.5139711458, 0.9286137423, -0.0684716958, -0.1903569887, 0.9337409001, 0.3972279469, -0.8392906342, 1.468868055, 0.8264303481, -0.3016361242]
+    u_0: [0.943088, 0.003721, 0.092364, 0, 0.01925, 0, 0, 0, 0, 0, 0.006168, 0.013389, 0, 0.094974, 0.171376, 0.176097, 0.119812, 0, 0.056356, 0, 0, 1, 0.068492, 0.062933, 0.00449, 0, 0.06052, 0.034428, 0, 0.004171, 0.00088, 0, 0, 0.018957, 0, 0.089162, 0, 0, 0, 0, 0.041105, 0.034427]
 stop: 10.0
 step: 1.0e-3
 algorithm: {name: gauss_seidel}
@@ -29,3 +35,7 @@ record:
               coupling.F_Hc, coupling.r, coupling.phi, coupling.energy, coupling.power,
               process.F_Ee]
 output: drilling.csv
+# The plausible band (docs/master.md, "Physical sanity"): far above what this run's coupling energy
+# residual and hand wrench reach; a run far outside (an absurd stiffness, a diverging exchange)
+# stops as failed instead of completing.
+limits: {energy_residual: 1000, variables: {coupling.F_Hc: 2000}}

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import master
 from master.commands.run import add_overrides
-from master.cosim import ssp
+from master.cosim import results, ssp
 from master.errors import EXIT_OK
 
 
@@ -18,6 +18,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def command(args: argparse.Namespace) -> int:
+    results.check_folder(args.output.parent)
     system = master.bind(master.load_scenario(args.scenario, args.overrides))
     print(f"wrote {ssp.export(system, args.output)}")
     return EXIT_OK

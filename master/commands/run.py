@@ -10,7 +10,7 @@ from pathlib import Path
 
 import master
 from master.commands.progress import ProgressBar
-from master.errors import EXIT_FAILURE, EXIT_OK
+from master.errors import EXIT_FAILURE, EXIT_OK, RunFailure
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -39,18 +39,25 @@ def command(args: argparse.Namespace) -> int:
 
     loaded = master.load_scenario(args.scenario, args.overrides)
     out_dir = args.out if args.out is not None else Path("results") / args.scenario.stem
-    output = out_dir / (loaded.output or f"{args.scenario.stem}.csv")
+    output = results.target(out_dir, loaded.output or f"{args.scenario.stem}.csv")
     results.check_writable(output)
-    system = master.bind(loaded)
-    bar = None if args.quiet or not sys.stderr.isatty() else ProgressBar(loaded.start, loaded.stop)
-    if not args.no_figures:
-        # The figures' modules (matplotlib) load on the other core while the C loop simulates.
-        threading.Thread(target=importlib.import_module, args=("master.paper.report",),
-                         daemon=True).start()
-    result = simulation.run(system, bar)
-    if bar:
-        bar.close()
-    path = args.results_file = results.write(result, output)
+    with results.FolderLock(output.parent):
+        system = master.bind(loaded)
+        bar = None if args.quiet or not sys.stderr.isatty() else \
+            ProgressBar(loaded.start, loaded.stop)
+        if not args.no_figures:
+            # The figures' modules (matplotlib) load on the other core while the C loop simulates.
+            threading.Thread(target=importlib.import_module, args=("master.paper.report",),
+                             daemon=True).start()
+        result = simulation.run(system, bar, output)
+        if bar:
+            bar.close()
+    if result.path is None:
+        raise RunFailure(f"{result.message}; nothing written (a previous result in {output} "
+                         "is kept)")
+    path = args.results_file = result.path
+    for warning in result.warnings:
+        print(f"exocosim run: warning: {warning}", file=sys.stderr)
     summary = _summary(result.statistics, bool(system.bonds))
     if result.completed:
         if result.message:  # an FMU ended the run early

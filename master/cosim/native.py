@@ -30,6 +30,7 @@ from master.cosim.binding import System
 from master.cosim.executor import (Progress, end_early, execute, joint_steppers,
                                    steps_total)
 from master.cosim.network import Network
+from master.cosim import results
 from master.cosim.recording import Recorder
 from master.cosim.schedule import Op, Schedule
 from master.cosim.statistics import Statistics
@@ -271,7 +272,7 @@ class _Plan:
         return len(self.joints) - 1
 
     def point_at_rows(self) -> None:
-        """Tell the loop where the recorder's rows are (again after they grew)."""
+        """Tell the loop where the recorder's chunk of rows is."""
         self.loop.rows = self.recorder.data.ctypes.data
         self.loop.row_capacity = len(self.recorder.data)
 
@@ -321,9 +322,11 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
             code = lib.native_run(ctypes.byref(plan.loop), ctypes.byref(state),
                                   state.k + STEPS_PER_CALL)
             recorder.count = state.rows
+            recorder.check()  # the rows of this call: finite, inside the scenario's limits
             if code == _RECORD_FULL:
-                recorder.grow()
-                plan.point_at_rows()
+                with results.signals_deferred():  # the loop's count and the recorder's agree
+                    recorder.flush()
+                    state.rows = recorder.count
             elif code == _FMI_FAILED:
                 ended = plan.ended(state)
                 break
@@ -334,8 +337,6 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
             elif code == _INPUT_NOT_FINITE:
                 raise RunFailure(f"{network.non_finite_input()} in the step to t = {state.t:.9g} s: "
                                  "the simulation diverged")
-            elif code == _RECORD_NOT_FINITE:
-                recorder.check_row(recorder.count - 1)
             if progress is not None and time.perf_counter() - last_report > 0.2:
                 progress(state.t)
                 last_report = time.perf_counter()
