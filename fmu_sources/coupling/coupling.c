@@ -52,7 +52,8 @@ fmi2Status model_initialize(Instance *inst) { return fmi2OK; }
 
 /* The algebraic law has no state to advance; the transmission line advances its waves once per
  * communication step: each side's new wave is the partner's wave of the step before reflected by
- * the partner's twist now, a' = 2 Z v_partner - b (lossless line, delay two steps of the exchange). */
+ * the partner's twist now, a' = 2 Z v_partner - b (a lossless line; its delay in an exchange is
+ * two communication steps). */
 fmi2Status model_step(Instance *inst, double h) {
     const ModelVariables *v = &inst->v;
     Line *line = &((Coupling *)inst->model)->line;
@@ -111,7 +112,8 @@ static void frame_law(const double R[9], const double k[3], const double x[3], d
 }
 
 /* The transmission line's wrenches: the wave plus the coupling's damper against the partner's
- * twist; the side damps its own whole twist with the line's impedance Z plus that damper (port_wave).
+ * twist; the side damps its own whole twist with the line's impedance Z plus that damper
+ * (port_wave).
  * Before the first step the waves are the algebraic law's wrenches (eq. 12-14), so the line starts
  * loaded as the spring is. The line spring acts along the world axes with the linearized law. */
 static void line_outputs(ModelVariables *v, Line *line) {

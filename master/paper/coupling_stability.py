@@ -14,13 +14,13 @@ The coupling FMU is evaluated on the inputs it holds when the master reads it, s
 - ``jacobi`` (exocosim's and libcosim's fixed step): every FMU steps, then the outputs are read and
   the inputs set. The sides step on the wrench of the states one step older than their own
   (the coupling's inputs were set only after its previous read).
-- ``gauss_seidel`` (the paper's order human, coupling, exoskeleton): the human steps on the wrench of
-  the communication point, the exoskeleton on the wrench of the hand's new pose and its own.
+- ``gauss_seidel`` (the paper's order human, coupling, exoskeleton): the human steps on the
+  wrench of the communication point, the exoskeleton on the wrench of the hand's new pose and its own.
 
 Two couplings: ``algebraic`` (the spring-damper of eq. 12-14 with K = k, D = d, the default) and
 ``line`` (``coupling.line_delay`` = T > 0, ``port_wave`` on the sides; modelled under ``jacobi``): a
-lossless transmission line of impedance Z = k T. Each side sees F = a - (Z + d) v + d v_p, with the wave a' = 2 Z v_p - b of
-the partner's wave b of the step before, refreshed once per exchange.
+lossless transmission line of impedance Z = k T. Each side sees F = a - (Z + d) v + d v_p, its
+wave a' = 2 Z v_p - b made of the partner's wave b of the step before, refreshed once per exchange.
 
 ``step_map`` is the linear map of (x1, v1, x2, v2, coupling memory) over one communication step;
 ``growth`` its spectral radius without the rigid-body eigenvalues at 1 (above 1: the exchange
@@ -31,6 +31,7 @@ diverges). docs/coupling_and_process.md gives the numbers for the paper's system
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -137,7 +138,7 @@ def critical_stiffness(hand: Side, handle: Side, d: float, H: float, exchange: s
     grid = np.logspace(0, np.log10(k_max), int(20 * np.log10(k_max)) + 1)
     if diverges(grid[0]):
         return float(grid[0])
-    for below, k in zip(grid, grid[1:]):
+    for below, k in pairwise(grid):
         if diverges(k):
             lo, hi = below, k
             for _ in range(40):
@@ -158,7 +159,8 @@ def port_inertia(model_file: Path, site: str, qpos: np.ndarray) -> tuple[np.ndar
     M = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, M)
     J = np.zeros((6, model.nv))
-    mujoco.mj_jacSite(model, data, J[:3], J[3:], mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site))
+    site_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
+    mujoco.mj_jacSite(model, data, J[:3], J[3:], site_id)
     mobility = J @ np.linalg.solve(M, J.T)
     return 1 / np.linalg.eigvalsh(mobility[:3, :3]), 1 / np.linalg.eigvalsh(mobility[3:, 3:])
 
@@ -168,9 +170,11 @@ def print_port_inertias(result_file: Path) -> None:
     from master.cosim import results
     row = results.load(result_file).frame.iloc[1]
     sources = Path(__file__).resolve().parents[2] / "fmu_sources"
-    for name, site, q in (("human", "hand_grip", "human.q_H"), ("exoskeleton", "handle", "exoskeleton.q_E")):
+    ports = (("human", "hand_grip", "human.q_H"), ("exoskeleton", "handle", "exoskeleton.q_E"))
+    for name, site, q in ports:
         qpos = row[[c for c in row.index if c.startswith(q + "[")]].to_numpy(float)
-        translation, rotation = port_inertia(sources / name / "resources" / f"{name}.xml", site, qpos)
+        model_file = sources / name / "resources" / f"{name}.xml"
+        translation, rotation = port_inertia(model_file, site, qpos)
         print(f"{name:12s} at {site}: translation {np.round(translation, 4)} kg, "
               f"rotation {np.round(rotation, 5)} kg m^2")
 
@@ -180,7 +184,7 @@ def main(argv: list[str] | None = None) -> None:
     import argparse
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--inertias-of", type=Path, metavar="RESULT",
-                        help="print the port inertias at a result's posture (with q_H and q_E) and stop")
+                        help="print the port inertias at a result's posture (q_H, q_E) and stop")
     parser.add_argument("--masses", type=float, nargs=2, metavar=("HAND", "HANDLE"))
     parser.add_argument("--k", type=float, nargs="+", help="stiffnesses to show")
     parser.add_argument("--d", type=float, help="coupling damping")
@@ -199,8 +203,9 @@ def main(argv: list[str] | None = None) -> None:
     cases = [(e, "algebraic", 0.0) for e in EXCHANGES] + [("jacobi", "line", 2 * H)]
     for exchange, coupling, delay in cases:
         name = f"{exchange:12s} {coupling:9s}" + (f" T = {delay:g} s" if delay else "")
-        radii = "  ".join(f"k={k:g}: {growth(step_map(hand, handle, k, args.d, H, exchange, coupling, delay)):.4f}"
-                          for k in args.k)
+        radii = "  ".join(
+            f"k={k:g}: {growth(step_map(hand, handle, k, args.d, H, exchange, coupling, delay)):.4f}"
+            for k in args.k)
         k_c = critical_stiffness(hand, handle, args.d, H, exchange, coupling, delay)
         print(f"{name:32s} growth per step {radii}   diverges from k = {k_c:.4g}")
 

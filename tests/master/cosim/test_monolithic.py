@@ -198,18 +198,19 @@ def test_the_paper_system_under_jacobi_stays_within_2_mm_of_the_monolithic_refer
     """scenarios/drilling_jacobi.yaml (the coupling a transmission line) for the whole 10 s, in
     this master and from its SSP in libcosim, against drilling_monolithic.yaml at its rows."""
     from master.cosim import ssp
+    recorded = ["record.variables=[human.hand_pose, human.q_H]"]
     reference = simulation.run(master.bind(scenario.load(
-        ROOT / "scenarios" / "drilling_monolithic.yaml", ["record.variables=[human.hand_pose, human.q_H]"])))
+        ROOT / "scenarios" / "drilling_monolithic.yaml", recorded)))
     assert reference.completed, reference.message
-    system = master.bind(scenario.load(ROOT / "scenarios" / "drilling_jacobi.yaml",
-                                       ["record.variables=[human.hand_pose, human.q_H]"]))
+    system = master.bind(scenario.load(ROOT / "scenarios" / "drilling_jacobi.yaml", recorded))
     jacobi = simulation.run(system)
     assert jacobi.completed, jacobi.message
     hand, joints = deviation(jacobi, reference)
     assert hand < 2.0 and joints < 0.5
     libcosim = pytest.importorskip("tests.master.cosim.test_ssp")
     steps = round(system.scenario.stop / system.scenario.step)
-    theirs = libcosim.run_libcosim(ssp.export(system, tmp_path / "drilling_jacobi.ssp"), HAND, steps)
+    exported = ssp.export(system, tmp_path / "drilling_jacobi.ssp")
+    theirs = libcosim.run_libcosim(exported, HAND, steps)
     every = round(float(reference.frame["time"][1]) / system.scenario.step)
     ours = reference.frame[HAND].to_numpy()[1:]
     assert 1e3 * np.linalg.norm(theirs[every - 1::every] - ours, axis=1).max() < 2.0
