@@ -28,6 +28,10 @@ COMMANDS = {
                  "make the drilling demonstration and identify its kinematic synergies"),
     "study": ("master.paper.study", "run all studies of the paper's evaluation and write their report"),
     "report": ("master.paper.report", "figures and summary from result files"),
+    "static-opt": ("master.paper.static_optimization",
+                   "static optimization of a run's motion: the activations with the least sum(u^2)"),
+    "equilibrium": ("master.paper.equilibrium",
+                    "the initial posture and activations at which a scenario starts at rest"),
 }
 
 
