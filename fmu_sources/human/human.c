@@ -25,6 +25,7 @@
 #include "linear.h"
 #include "mujoco_model.h"
 #include "muscle.h"
+#include "redistribution.h"
 #include "scapula.h"
 
 #define NQ HUMAN_DOF
@@ -370,6 +371,21 @@ static void apply_forces(const Instance *inst, Human *h, const double F[NM], Por
 
 /* ---- the controller -------------------------------------------------------------------------- */
 
+static bool controlled(const Instance *inst) {
+    return inst->v.mode == MODE_LATENT || inst->v.mode == MODE_JOINT;
+}
+
+/* The paper's F_Md shared by the muscles' current strength (redistribution.h). */
+static void redistribute(const Instance *inst, Human *h, bool derivatives) {
+    double psi[NM], passive[NM];
+    for (int i = 0; i < NM; i++) {
+        psi[i] = h->muscle_state[i].psi;
+        passive[i] = h->muscle_state[i].force - h->plant_u[i] * psi[i];
+    }
+    if (!redistribute_demand(h->J_M, psi, passive, derivatives, &h->desired))
+        log_warning(inst, "t = %g s: the redistributed demand did not converge", h->mj.d->time);
+}
+
 /* F_Md of the active control law at the current state and inputs (zero without a controller),
  * with its derivatives for a step. */
 static void desired_forces(const Instance *inst, Human *h, bool derivatives) {
@@ -386,6 +402,7 @@ static void desired_forces(const Instance *inst, Human *h, bool derivatives) {
                              &h->desired);
     else
         memset(&h->desired, 0, sizeof h->desired);
+    if (controlled(inst) && v->demand == DEMAND_REDISTRIBUTED) redistribute(inst, h, derivatives);
 }
 
 /* The activations that act now: the state of the muscle-force controller, or the clipped input. */
@@ -397,10 +414,6 @@ static void current_activation(const Instance *inst, const Human *h, double u[NM
         default: u[i] = h->u[i];
         }
     }
-}
-
-static bool controlled(const Instance *inst) {
-    return inst->v.mode == MODE_LATENT || inst->v.mode == MODE_JOINT;
 }
 
 /* Eq. (9) with F_Md at the start of the step: the predicted activations and forces. */

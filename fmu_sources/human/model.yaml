@@ -88,6 +88,16 @@ variables:
     description: >-
       source of the activations u: activation = input u_in, passive = 0, latent = eq. 6-9,
       joint = eq. 11 and 9
+  - name: demand
+    type: Enumeration
+    items: [paper, redistributed]
+    causality: parameter
+    variability: fixed
+    start: paper
+    description: >-
+      desired muscle forces of the controller: paper = eq. 8 or 11 per muscle; redistributed = the
+      same joint torque J_M^T F_Md shared by the least sum of u^2 over the muscles' current
+      strength (docs/human_fmu.md)
   - name: W
     elements: [joint, null]
     causality: parameter

@@ -3,31 +3,36 @@
 
 #include "linear.h"
 
-bool solve_linear(int n, double *A, double *b) {
+static void swap_rows(double *M, int columns, int a, int b) {
+    for (int j = 0; j < columns; j++) {
+        double t = M[a * columns + j];
+        M[a * columns + j] = M[b * columns + j];
+        M[b * columns + j] = t;
+    }
+}
+
+bool solve_linear_many(int n, double *A, double *B, int m) {
     for (int k = 0; k < n; k++) {
         int p = k;
         for (int i = k + 1; i < n; i++)
             if (fabs(A[i * n + k]) > fabs(A[p * n + k])) p = i;
         if (!(fabs(A[p * n + k]) > 0)) return false;
         if (p != k) {
-            for (int j = 0; j < n; j++) {
-                double t = A[k * n + j];
-                A[k * n + j] = A[p * n + j];
-                A[p * n + j] = t;
-            }
-            double t = b[k];
-            b[k] = b[p];
-            b[p] = t;
+            swap_rows(A, n, k, p);
+            swap_rows(B, m, k, p);
         }
         for (int i = k + 1; i < n; i++) {
             double f = A[i * n + k] / A[k * n + k];
             for (int j = k; j < n; j++) A[i * n + j] -= f * A[k * n + j];
-            b[i] -= f * b[k];
+            for (int c = 0; c < m; c++) B[i * m + c] -= f * B[k * m + c];
         }
     }
-    for (int k = n - 1; k >= 0; k--) {
-        for (int j = k + 1; j < n; j++) b[k] -= A[k * n + j] * b[j];
-        b[k] /= A[k * n + k];
-    }
+    for (int k = n - 1; k >= 0; k--)
+        for (int c = 0; c < m; c++) {
+            for (int j = k + 1; j < n; j++) B[k * m + c] -= A[k * n + j] * B[j * m + c];
+            B[k * m + c] /= A[k * n + k];
+        }
     return true;
 }
+
+bool solve_linear(int n, double *A, double *b) { return solve_linear_many(n, A, b, 1); }

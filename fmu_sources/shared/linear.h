@@ -8,4 +8,8 @@
  * partial pivoting; false if A is singular. */
 bool solve_linear(int n, double *A, double *b);
 
+/* Solves A X = B for m right-hand sides at once (B n x m, row-major, becomes X); A is overwritten;
+ * false if A is singular. */
+bool solve_linear_many(int n, double *A, double *B, int m);
+
 #endif

@@ -271,3 +271,85 @@ def test_vanishing_psi_is_bounded_by_its_floor(controller):
     assert np.all(np.array(step.force) == 0) and np.all(np.array(step.gain) == 0)
     step = predict(controller, np.full(N, 10.0), zeros, zeros, zeros, zeros)
     assert np.all(np.isfinite(np.array(step.u))) and np.all(np.array(step.u) == 0)
+
+
+# ---- the redistributed demand on its own (redistribution.c through ctypes) ----------------------
+
+@pytest.fixture(scope="module")
+def redistribution(tmp_path_factory) -> ctypes.CDLL:
+    folder = tmp_path_factory.mktemp("redistribution")
+    library = folder / "libredistribution.so"
+    declaration.write_generated(declaration.load(HUMAN / "model.yaml"), folder)
+    shared = HUMAN.parent / "shared"
+    subprocess.run(["cc", "-std=c11", "-O2", "-shared", "-fPIC", f"-I{folder}", f"-I{shared}",
+                    str(HUMAN / "redistribution.c"), str(shared / "linear.c"), "-o", str(library),
+                    "-lm"], check=True)
+    lib = ctypes.CDLL(str(library))
+    array = ctypes.c_double * N
+    lib.redistribute_demand.argtypes = [ctypes.c_double * (N * 12), array, array, ctypes.c_bool,
+                                        ctypes.POINTER(DesiredForces)]
+    lib.redistribute_demand.restype = ctypes.c_bool
+    return lib
+
+
+def arm_like_problem(seed: int):
+    """Moment arms of 42 muscles on 12 joints (each crossing 2-5 joints, up to 80 mm), strengths,
+    passive forces and a demand of the paper's kind F_Md = max(0, K J_M e) with its derivatives."""
+    rng = np.random.default_rng(seed)
+    J = np.zeros((N, 12))
+    for i in range(N):
+        joints = rng.choice(12, size=rng.integers(2, 6), replace=False)
+        J[i, joints] = rng.uniform(-0.08, 0.08, size=len(joints))
+    psi, passive = rng.uniform(20, 1500, N), rng.uniform(0, 30, N) * (rng.random(N) < 0.3)
+    F_lin = 4e6 * J @ rng.normal(0, 2e-5, 12)
+    dq = np.where(F_lin[:, None] > 0, -4e6 * J, 0.0)
+    return J, psi, passive, np.maximum(F_lin, 0), dq
+
+
+def redistribute(lib, J, psi, passive, F_Md, dq=None):
+    """F_d and, if dq is given, its derivative rows (dqd = 2 dq)."""
+    array = ctypes.c_double * N
+    desired = DesiredForces()
+    desired.F_Md[:] = list(F_Md)
+    if dq is not None:
+        desired.dq[:] = list(dq.ravel())
+        desired.dqd[:] = list(2 * dq.ravel())
+    assert lib.redistribute_demand((ctypes.c_double * (N * 12))(*J.ravel()), array(*psi),
+                                   array(*passive), dq is not None, ctypes.byref(desired))
+    return (np.array(desired.F_Md), np.array(desired.dq).reshape(N, 12),
+            np.array(desired.dqd).reshape(N, 12))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_redistributed_demand_is_the_static_optimum_of_the_papers_torque(redistribution, seed):
+    """The paper's torque J_M^T F_Md, made with the least sum of u^2 (u >= 0, F = F_P + Psi u):
+    the same torque, and the optimum of an independent solver (scipy's SLSQP) on the same problem."""
+    from scipy.optimize import minimize
+
+    J, psi, passive, F_Md, _ = arm_like_problem(seed)
+    F_d, _, _ = redistribute(redistribution, J, psi, passive, F_Md)
+    tau_d = J.T @ F_Md
+    assert np.all(F_d >= passive - 1e-12)
+    assert np.abs(J.T @ F_d - tau_d).max() < 1e-4 * np.abs(tau_d).max()
+    b = tau_d - J.T @ passive
+    reference = minimize(lambda u: u @ u, np.zeros(N), jac=lambda u: 2 * u, method="SLSQP",
+                         bounds=[(0, None)] * N, options={"ftol": 1e-14, "maxiter": 500},
+                         constraints={"type": "eq", "fun": lambda u: (J * psi[:, None]).T @ u - b,
+                                      "jac": lambda u: (J * psi[:, None]).T})
+    assert reference.success
+    u = (F_d - passive) / psi
+    assert u @ u == pytest.approx(reference.fun, rel=1e-4)
+    assert np.abs(u - reference.x).max() < 1e-3 * max(1.0, np.abs(reference.x).max())
+
+
+def test_redistributed_demand_derivatives_are_its_change_with_the_papers(redistribution):
+    """dF_d = (its derivative rows) dq for a small change of q that changes F_Md by dq_paper dq:
+    finite difference of the redistribution at fixed J_M, Psi and F_P."""
+    J, psi, passive, F_Md, dq = arm_like_problem(3)
+    _, rows, rows_qd = redistribute(redistribution, J, psi, passive, F_Md, dq)
+    step = 1e-9 * np.random.default_rng(4).normal(size=12)
+    F_plus, _, _ = redistribute(redistribution, J, psi, passive, F_Md + dq @ step)
+    F_minus, _, _ = redistribute(redistribution, J, psi, passive, F_Md - dq @ step)
+    change = (F_plus - F_minus) / 2
+    assert np.abs(change - rows @ step).max() < 1e-6 * np.abs(change).max()
+    assert np.allclose(rows_qd, 2 * rows, rtol=1e-9, atol=1e-9 * np.abs(rows).max())
