@@ -90,6 +90,7 @@ typedef struct {
     PointContact contact[2];   /* TS, AI */
     LigamentForce ligament;
     DesiredForces desired;
+    double demand_multiplier[NQ]; /* the redistributed demand's λ, its next start */
     ActivationStep activation; /* eq. (9) over the current step (controller modes) */
 
     /* The step under way: activations at its start and its implicit terms. */
@@ -283,6 +284,7 @@ fmi2Status model_initialize(Instance *inst) {
     for (int j = 0; j < NQ; j++) m->dof_damping[j] *= inst->v.damping_scale;
     set_initial_posture(inst, h);
     memset(h->xi, 0, sizeof h->xi);
+    memset(h->demand_multiplier, 0, sizeof h->demand_multiplier);
     h->limit_work = 0;
     initial_activation(inst, h->u);
     for (int j = 0; j < NQ; j++) {
@@ -382,7 +384,8 @@ static void redistribute(const Instance *inst, Human *h, bool derivatives) {
         psi[i] = h->muscle_state[i].psi;
         passive[i] = h->muscle_state[i].force - h->plant_u[i] * psi[i];
     }
-    if (!redistribute_demand(h->J_M, psi, passive, derivatives, &h->desired))
+    if (!redistribute_demand(h->J_M, psi, passive, derivatives, h->demand_multiplier,
+                             &h->desired))
         log_warning(inst, "t = %g s: the redistributed demand did not converge", h->mj.d->time);
 }
 

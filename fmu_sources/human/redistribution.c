@@ -12,9 +12,11 @@
 #define MAX_ITERATIONS 50
 #define ARMIJO 0.25         /* sufficient decrease of the line search */
 
-/* The dual problem in λ: rows r_i = Ψ_i J_M,i, so that u_d,i = max(0, r_i λ). */
+/* The dual problem in λ: rows r_i = Ψ_i J_M,i, so that u_d,i = max(0, r_i λ). A muscle crosses
+ * only some joints: each row also lists its nonzero entries. */
 typedef struct {
     double r[NM][NQ];
+    int nonzero[NM][NQ], count[NM];
     double b[NQ]; /* tau_d - J_M^T F_P */
     double eps;
 } Dual;
@@ -25,6 +27,12 @@ static double row_dot(const double r[NQ], const double x[NQ]) {
     return sum;
 }
 
+static double muscle_dot(const Dual *p, int i, const double x[NQ]) {
+    double sum = 0;
+    for (int k = 0; k < p->count[i]; k++) sum += p->r[i][p->nonzero[i][k]] * x[p->nonzero[i][k]];
+    return sum;
+}
+
 /* u_d,i = max(0, r_i λ) */
 static double activation_of(double s) { return s > 0 ? s : 0; }
 
@@ -32,7 +40,7 @@ static double activation_of(double s) { return s > 0 ? s : 0; }
 static double objective(const Dual *p, const double lambda[NQ]) {
     double phi = 0;
     for (int i = 0; i < NM; i++) {
-        double s = row_dot(p->r[i], lambda);
+        double s = muscle_dot(p, i, lambda);
         if (s > 0) phi += 0.5 * s * s;
     }
     return phi + 0.5 * p->eps * row_dot(lambda, lambda) - row_dot(p->b, lambda);
@@ -48,60 +56,65 @@ static void newton_system(const Dual *p, const double lambda[NQ], bool everyone,
         gradient[j] = p->eps * lambda[j] - p->b[j];
     }
     for (int i = 0; i < NM; i++) {
-        double s = row_dot(p->r[i], lambda);
+        double s = muscle_dot(p, i, lambda);
         pulling[i] = everyone || s > 0;
-        for (int a = 0; a < NQ; a++) {
-            if (p->r[i][a] == 0) continue;
+        for (int k = 0; k < p->count[i]; k++) {
+            int a = p->nonzero[i][k];
             gradient[a] += p->r[i][a] * activation_of(s);
             if (pulling[i])
-                for (int c = 0; c < NQ; c++) H[a * NQ + c] += p->r[i][a] * p->r[i][c];
+                for (int l = 0; l < p->count[i]; l++) {
+                    int c = p->nonzero[i][l];
+                    H[a * NQ + c] += p->r[i][a] * p->r[i][c];
+                }
         }
     }
 }
 
-/* Minimises φ from λ = 0, the first step as if every muscle pulled (the weighted pseudo-inverse
- * C² J_M (J_M^T C² J_M + ε)^-1 with C = Ψ). On return H is Newton's matrix at λ (not factorized)
- * and pulling its set. */
+/* Minimises φ from the given λ; from λ = 0 the first step is taken as if every muscle pulled (the
+ * weighted pseudo-inverse C² J_M (J_M^T C² J_M + ε)^-1 with C = Ψ). On return H is Newton's
+ * matrix at λ (not factorized) and pulling its set. */
 static bool solve_dual(const Dual *p, double lambda[NQ], double H[NQ * NQ], bool pulling[NM]) {
     double gradient[NQ], step[NQ], M[NQ * NQ], trial[NQ];
-    memset(lambda, 0, sizeof(double) * NQ);
+    bool cold = row_dot(lambda, lambda) == 0;
     for (int iteration = 0; iteration < MAX_ITERATIONS; iteration++) {
-        newton_system(p, lambda, iteration == 0, H, gradient, pulling);
+        newton_system(p, lambda, cold && iteration == 0, H, gradient, pulling);
         memcpy(M, H, sizeof M);
         for (int j = 0; j < NQ; j++) step[j] = -gradient[j];
         if (!solve_linear(NQ, M, step)) return false;
+        /* A full step that keeps the set lands on the stationary point of this set's quadratic,
+         * which then is the minimum of φ; otherwise the line search. */
+        bool same = true;
+        for (int j = 0; j < NQ; j++) trial[j] = lambda[j] + step[j];
+        for (int i = 0; i < NM && same; i++) same = (muscle_dot(p, i, trial) > 0) == pulling[i];
+        if (same) { /* H and pulling are those of the new λ too */
+            memcpy(lambda, trial, sizeof(double) * NQ);
+            return true;
+        }
         double phi = objective(p, lambda), slope = row_dot(gradient, step), t = 1.0;
         for (int k = 0; k < 60; k++, t *= 0.5) {
             for (int j = 0; j < NQ; j++) trial[j] = lambda[j] + t * step[j];
             if (objective(p, trial) <= phi + ARMIJO * t * slope) break;
         }
-        /* A full step that keeps the set solved the quadratic of this very set: the minimum. */
-        bool same = t == 1.0;
-        for (int i = 0; i < NM && same; i++) {
-            double s = row_dot(p->r[i], trial);
-            same = (s > 0) == pulling[i];
-        }
         memcpy(lambda, trial, sizeof(double) * NQ);
-        if (same) {
-            newton_system(p, lambda, false, H, gradient, pulling);
-            return true;
-        }
     }
     return false;
 }
 
 bool redistribute_demand(const double J_M[NM][NQ], const double psi[NM], const double passive[NM],
-                         bool derivatives, DesiredForces *desired) {
+                         bool derivatives, double lambda[NQ], DesiredForces *desired) {
     Dual p;
     double trace = 0;
     for (int j = 0; j < NQ; j++) p.b[j] = 0;
-    for (int i = 0; i < NM; i++)
+    for (int i = 0; i < NM; i++) {
+        p.count[i] = 0;
         for (int j = 0; j < NQ; j++) {
             p.r[i][j] = psi[i] * J_M[i][j];
+            if (p.r[i][j] != 0) p.nonzero[i][p.count[i]++] = j;
             trace += p.r[i][j] * p.r[i][j];
             p.b[j] += J_M[i][j] * (desired->F_Md[i] - passive[i]);
         }
-    double lambda[NQ] = {0}, H[NQ * NQ];
+    }
+    double H[NQ * NQ];
     bool pulling[NM] = {false}, converged = true;
     if (trace > 0) { /* else no muscle can pull: F_d = F_P */
         p.eps = REGULARIZATION * trace / NQ;
@@ -123,17 +136,17 @@ bool redistribute_demand(const double J_M[NM][NQ], const double psi[NM], const d
         for (int i = 0; i < NM; i++)
             for (int c = 0; c < NQ; c++) {
                 double dq = 0, dqd = 0;
-                if (pulling[i])
-                    for (int a = 0; a < NQ; a++) {
-                        dq += p.r[i][a] * Y[a * 2 * NQ + c];
-                        dqd += p.r[i][a] * Y[a * 2 * NQ + NQ + c];
-                    }
+                for (int k = 0; k < p.count[i] && pulling[i]; k++) {
+                    int a = p.nonzero[i][k];
+                    dq += p.r[i][a] * Y[a * 2 * NQ + c];
+                    dqd += p.r[i][a] * Y[a * 2 * NQ + NQ + c];
+                }
                 desired->dq[i][c] = psi[i] * dq;
                 desired->dqd[i][c] = psi[i] * dqd;
             }
     }
     for (int i = 0; i < NM; i++) {
-        desired->F_Md[i] = passive[i] + psi[i] * activation_of(row_dot(p.r[i], lambda));
+        desired->F_Md[i] = passive[i] + psi[i] * activation_of(muscle_dot(&p, i, lambda));
     }
     return converged;
 }

@@ -29,10 +29,12 @@
 /* Replaces desired->F_Md (the paper's eq. 8 or 11) by F_d above, and with `derivatives` its
  * derivatives too: dF_d = Ψ_i J_M,i H^-1 J_M^T dF_Md for the pulling muscles (H the Newton
  * system at the solution; Ψ, F_P and J_M held over the step, as the paper's law holds J_M).
- * psi and passive are Ψ and F_P [N]. Returns false if Newton's method did not converge within
- * its iterations (F_d is then that of its last iterate). */
+ * psi and passive are Ψ and F_P [N]. lambda is the multiplier: its value at a nearby state
+ * (the previous step's) or zeros on entry, the solution on return; the start changes only how
+ * many iterations are needed, not the optimum. Returns false if Newton's method did not converge
+ * within its iterations (F_d is then that of its last iterate). */
 bool redistribute_demand(const double J_M[HUMAN_MUSCLES][HUMAN_DOF],
                          const double psi[HUMAN_MUSCLES], const double passive[HUMAN_MUSCLES],
-                         bool derivatives, DesiredForces *desired);
+                         bool derivatives, double lambda[HUMAN_DOF], DesiredForces *desired);
 
 #endif

@@ -287,7 +287,7 @@ def redistribution(tmp_path_factory) -> ctypes.CDLL:
     lib = ctypes.CDLL(str(library))
     array = ctypes.c_double * N
     lib.redistribute_demand.argtypes = [ctypes.c_double * (N * 12), array, array, ctypes.c_bool,
-                                        ctypes.POINTER(DesiredForces)]
+                                        ctypes.c_double * 12, ctypes.POINTER(DesiredForces)]
     lib.redistribute_demand.restype = ctypes.c_bool
     return lib
 
@@ -306,8 +306,8 @@ def arm_like_problem(seed: int):
     return J, psi, passive, np.maximum(F_lin, 0), dq
 
 
-def redistribute(lib, J, psi, passive, F_Md, dq=None):
-    """F_d and, if dq is given, its derivative rows (dqd = 2 dq)."""
+def redistribute(lib, J, psi, passive, F_Md, dq=None, start=np.zeros(12)):
+    """F_d and, if dq is given, its derivative rows (dqd = 2 dq); Newton's method from λ = start."""
     array = ctypes.c_double * N
     desired = DesiredForces()
     desired.F_Md[:] = list(F_Md)
@@ -315,7 +315,8 @@ def redistribute(lib, J, psi, passive, F_Md, dq=None):
         desired.dq[:] = list(dq.ravel())
         desired.dqd[:] = list(2 * dq.ravel())
     assert lib.redistribute_demand((ctypes.c_double * (N * 12))(*J.ravel()), array(*psi),
-                                   array(*passive), dq is not None, ctypes.byref(desired))
+                                   array(*passive), dq is not None,
+                                   (ctypes.c_double * 12)(*start), ctypes.byref(desired))
     return (np.array(desired.F_Md), np.array(desired.dq).reshape(N, 12),
             np.array(desired.dqd).reshape(N, 12))
 
@@ -340,6 +341,10 @@ def test_redistributed_demand_is_the_static_optimum_of_the_papers_torque(redistr
     u = (F_d - passive) / psi
     assert u @ u == pytest.approx(reference.fun, rel=1e-4)
     assert np.abs(u - reference.x).max() < 1e-3 * max(1.0, np.abs(reference.x).max())
+    # from another start (as from the previous step's multiplier) to the same optimum
+    warm, _, _ = redistribute(redistribution, J, psi, passive, F_Md,
+                              start=np.random.default_rng(seed).normal(0, 1e-4, 12))
+    assert np.abs(warm - F_d).max() < 1e-9 * np.abs(F_d).max()
 
 
 def test_redistributed_demand_derivatives_are_its_change_with_the_papers(redistribution):
