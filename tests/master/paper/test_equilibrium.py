@@ -12,7 +12,8 @@ import master
 from master.paper import equilibrium
 
 SCENARIOS = Path(__file__).resolve().parents[3] / "scenarios"
-STARTS = ("drilling", "drilling_joint_control", "drilling_without_exoskeleton")
+STARTS = ("drilling", "drilling_joint_control", "drilling_without_exoskeleton",
+          "drilling_redistributed", "drilling_without_exoskeleton_redistributed")
 
 
 @pytest.mark.slow
