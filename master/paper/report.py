@@ -35,7 +35,7 @@ from master.errors import EXIT_OK  # noqa: E402
 from master.fmu import build, declaration  # noqa: E402
 from master.paper import analysis, topology  # noqa: E402
 from master.paper.analysis import AnalysisError, Run  # noqa: E402
-from master.paper.demonstration import SYNERGY_FILE  # noqa: E402
+from master.paper.demonstration import DEFAULT_MODEL, SYNERGY_FILE  # noqa: E402
 from master.paper.synergies import Synergies  # noqa: E402
 from master.errors import UsageError  # noqa: E402
 

@@ -159,8 +159,8 @@ def test_halving_the_internal_step_changes_the_motion_little(human, model):
     """Convergence of the default step (1 ms) on the latent motion. From rest with zero
     activations the shoulder girdle sags while the muscles activate; the 1 ms step overshoots this
     start, which 0.5 ms does not, and has caught up by 0.1 s. After that, halving the step changes
-    the joint angles less each time, and the total effort of 1 ms and 0.25 ms agrees within 0.5 %
-    (the test's bounds)."""
+    the joint angles less each time, and the effort after the first 0.1 s of 1 ms and 0.25 ms
+    agrees within 0.5 % (the test's bounds)."""
     runs = {step: run_latent_motion(latent(human, model, internal_step=step), duration=1.5,
                                     outputs=("q_H", "xi"))
             for step in (0.001, 0.0005, 0.00025)}
