@@ -19,7 +19,10 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from master.cosim import ssp_import
 from master.errors import UsageError
+
+SSP_SUFFIXES = (".ssp", ".ssd")  # a system read from SSP (master.cosim.ssp_import)
 
 
 class ScenarioError(UsageError):
@@ -147,6 +150,9 @@ class Scenario(_Strict):
     power_bonds: list[PowerBondSpec] | None = None
     initialization: list[InitialCopySpec] | None = None
     tables: dict[str, Table] = {}
+    # Whether outputs feed their inputs through directly (``fmu.output`` or a whole ``fmu``), where
+    # an FMU declares it wrongly or not at all (undeclared: it depends on every input).
+    feedthrough: dict[str, bool] = {}
     start: float = 0.0
     stop: float
     step: float = Field(gt=0)
@@ -198,9 +204,21 @@ def load(path: Path | str, overrides: list[str] = ()) -> Scenario:
     try:
         scenario = Scenario.model_validate(data)
     except ValidationError as error:
-        raise ScenarioError(f"{path}: {_one_line(error)}") from None
+        raise ScenarioError(f"{path}: {one_line(error)}") from None
     scenario.source = path
     return scenario
+
+
+def read_yaml(path: Path) -> Any:
+    """The data of a YAML file (with YAML 1.2 numbers; empty: {}); a ScenarioError names the line of
+    a syntax error."""
+    try:
+        return _yaml(path.read_text()) or {}
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        line = f" line {mark.line + 1}" if mark else ""
+        raise ScenarioError(f"{path}:{line}: not valid YAML ({getattr(error, 'problem', error)})") \
+            from None
 
 
 def _read_chain(path: Path, seen: list[Path]) -> dict:
@@ -209,17 +227,17 @@ def _read_chain(path: Path, seen: list[Path]) -> dict:
     if not path.is_file():
         where = f"{seen[-1]}: extends" if seen else "scenario file"
         raise ScenarioError(f"{where}: file not found: {path}")
-    try:
-        data = _yaml(path.read_text()) or {}
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        line = f" line {mark.line + 1}" if mark else ""
-        raise ScenarioError(f"{path}:{line}: not valid YAML ({getattr(error, 'problem', error)})") \
-            from None
+    if path.suffix in SSP_SUFFIXES:
+        return ssp_import.read(path)
+    data = read_yaml(path)
     if not isinstance(data, dict):
         raise ScenarioError(f"{path}: a scenario is a mapping of keys (fmus, stop, step, ...)")
     _absolute_paths(data, path.parent)
     base = data.pop("extends", None)
+    system = data.pop("ssp", None)
+    if base is not None and system is not None:
+        raise ScenarioError(f"{path}: a scenario extends another file or an SSP (ssp:), not both")
+    base = base if system is None else system
     if base is None:
         return data
     merged = _read_chain((path.parent / base).resolve(), [*seen, path])
@@ -266,21 +284,24 @@ def _apply_override(data: dict, override: str, path: Path) -> None:
     if keys[0] in (data.get("fmus") or {}):
         if len(keys) != 2:
             raise ScenarioError(f"--set {override}: expected FMU.VARIABLE=VALUE")
-        data.setdefault("parameters", {}).setdefault(keys[0], {})[keys[1]] = value
-    elif keys[0] in Scenario.model_fields:
-        target = data
-        for k in keys[:-1]:
-            target = target.setdefault(k, {})
-            if not isinstance(target, dict):
-                raise ScenarioError(f"--set {override}: {k} is not a mapping")
-        target[keys[-1]] = value
-    else:
+        keys = ["parameters", *keys]
+    elif keys[0] not in Scenario.model_fields:
         fmus = ", ".join(data.get("fmus") or {})
         raise ScenarioError(f"--set {override}: {keys[0]!r} is neither an FMU of {path.name} "
                             f"({fmus}) nor a scenario key")
+    target = data
+    for k in keys[:-1]:
+        target = target.setdefault(k, {})
+        if not isinstance(target, dict):
+            raise ScenarioError(f"--set {override}: {k} is not a mapping")
+    if value is None:  # null deletes a key, as in a file that extends another
+        target.pop(keys[-1], None)
+    else:
+        target[keys[-1]] = value
 
 
-def _one_line(error: ValidationError) -> str:
+def one_line(error: ValidationError) -> str:
+    """The first problem of a pydantic validation error, as ``place: message``."""
     first = error.errors()[0]
     where = ".".join(str(p) for p in first["loc"])
     message = first["msg"].removeprefix("Value error, ")
