@@ -10,6 +10,7 @@
 #include <stddef.h>
 
 #include "fmi2Functions.h"
+#include "joint_step.h"
 
 /* Real values of one FMU bound to a buffer: fmi2GetReal/fmi2SetReal with their value references.
  * A recorded Integer, Enumeration or Boolean variable is a port too, marked `integer`: its get is
@@ -29,16 +30,11 @@ typedef struct {
     fmi2DoStepTYPE *do_step;
 } Fmu;
 
-/* The joint step's two calls into an FMU (the shared FMI layer's exocosimJoint* entry points). */
-typedef fmi2Status JointSystemTYPE(fmi2Component, fmi2Real t, fmi2Real h, fmi2Real A[],
-                                   fmi2Real b[], fmi2Real J[], fmi2Real twist[]);
-typedef fmi2Status JointFinishTYPE(fmi2Component, fmi2Real t, fmi2Real h, fmi2Real y[],
-                                   const fmi2Real force[]);
-
+/* A side of a joint step: its two calls (the joint-step ABI of the FMUs' shared layer). */
 typedef struct {
     fmi2Component component;
-    JointSystemTYPE *system;
-    JointFinishTYPE *finish;
+    exocosimJointSystemTYPE *system;
+    exocosimJointFinishTYPE *finish;
     int n;   /* coordinates */
     int fmu; /* index into fmus (timing, errors) */
 } Side;

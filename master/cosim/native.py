@@ -8,8 +8,8 @@ test_native.py compares the two). The scenario option ``algorithm.native: false`
 executor instead.
 
 ``native.c`` is compiled on first use with the system's C compiler (``$CC``, default ``cc``) into
-``build/``; without a compiler the Python executor runs, with a warning. The ctypes structures below mirror ``native.h``; their
-layout is checked against the compiled library's when it loads.
+``build/``; without a compiler the Python executor runs, with a warning. The ctypes structures below
+mirror ``native.h``; their layout is checked against the compiled library's when it loads.
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ log = logging.getLogger("exocosim.native")
 
 SOURCE = Path(__file__).with_name("native.c")
 HEADER = Path(__file__).with_name("native.h")
+JOINT_STEP = build.SHARED / "joint_step.h"  # the FMUs' joint-step ABI, which native.h includes
 LINEAR = build.SHARED / "linear.c"  # the dense solver the FMUs use too
 CFLAGS = ["-std=c11", "-O2", "-fPIC", "-shared", "-D_POSIX_C_SOURCE=199309L"]
 STEPS_PER_CALL = 250  # between returns to Python (progress, Ctrl-C): a few ms of wall time
@@ -139,7 +140,7 @@ def library() -> ctypes.CDLL | None:
     global _library, _compile_failed
     if _library is not None or _compile_failed:
         return _library
-    sources = SOURCE.read_bytes() + HEADER.read_bytes() + LINEAR.read_bytes()
+    sources = b"".join(p.read_bytes() for p in (SOURCE, HEADER, JOINT_STEP, LINEAR))
     digest = hashlib.sha256(sources + " ".join(CFLAGS).encode()).hexdigest()[:16]
     path = build.REPO / "build" / f"native-{digest}.so"
     try:
