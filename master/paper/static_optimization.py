@@ -12,7 +12,8 @@ recorded fibre length and speed)::
 r are reserve torques, one per joint, at a high cost (r_0 = RESERVE_TORQUE): they keep the problem
 feasible where the muscles cannot make the torque, and where |r| exceeds r_0 (a reserve there costs more
 than a fully active muscle) the static optimum reports them as needed. Eliminating r leaves a
-bounded linear least-squares problem, solved exactly by scipy's BVLS.
+bounded linear least-squares problem, solved exactly (master/paper/box_least_squares.py, warm-started
+from the previous sample).
 
 Accelerations are the recorded velocities differentiated in time. The effort ξ_i = ∫ u_i dt is the
 FMU's own output xi (eq. 16) computed the same way (trapezoid), so it compares with the controller's.
@@ -31,11 +32,10 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy.optimize import lsq_linear
 
 from master.cosim.scenario import Connection
 from master.errors import EXIT_OK, UsageError
-from master.paper import topology
+from master.paper import box_least_squares, topology
 from master.paper.human_plant import HumanPlant, PlantState
 
 RESERVE_TORQUE = 0.01  # N m: r_0, a reserve of this size costs as much as one fully active muscle
@@ -46,12 +46,14 @@ HAND_INPUTS = ("F_Hc", "F_hand")
 APPLIED = {"F_Hc": "F_Hc_applied"}
 
 
-def solve(state: PlantState, reserve_torque: float = RESERVE_TORQUE) -> tuple[np.ndarray, np.ndarray]:
+def solve(state: PlantState, reserve_torque: float = RESERVE_TORQUE,
+          guess: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The activations u (one per muscle) and reserve torques r (one per joint) of one sample.
 
     ===============  ==================================================================
     state            the plant at the sample (master.paper.human_plant.HumanPlant.at)
     reserve_torque   r_0 [N m]: the reserves' cost is (r / r_0)^2
+    guess            activations to start from (a neighbouring sample's)
     ===============  ==================================================================
     """
     active = state.J_M.T * state.capacity.psi               # joints x muscles: torque per unit u
@@ -60,7 +62,7 @@ def solve(state: PlantState, reserve_torque: float = RESERVE_TORQUE) -> tuple[np
     # sum u^2 + |target - active u|^2 / r_0^2, with r = target - active u
     A = np.vstack([active / reserve_torque, np.eye(muscles)])
     b = np.concatenate([target / reserve_torque, np.zeros(muscles)])
-    u = np.clip(lsq_linear(A, b, bounds=(0.0, 1.0), method="bvls").x, 0.0, 1.0)  # BVLS may round below 0
+    u = box_least_squares.solve(A, b, guess)
     return u, target - active @ u
 
 
@@ -101,9 +103,11 @@ def optimize(plant: HumanPlant, time: np.ndarray, q: np.ndarray, qd: np.ndarray,
     """
     if qdd is None:
         qdd = np.gradient(qd, time, axis=0) if time.size > 1 else np.zeros_like(qd)
-    solutions = [solve(plant.at(q[k], qd[k], qdd[k], wrench[k])) for k in range(time.size)]
-    u = np.array([s[0] for s in solutions]).reshape(time.size, len(plant.muscle_names))
-    reserve = np.array([s[1] for s in solutions]).reshape(time.size, len(plant.joint_names))
+    u = np.zeros((time.size, len(plant.muscle_names)))
+    reserve = np.zeros((time.size, len(plant.joint_names)))
+    for k in range(time.size):
+        u[k], reserve[k] = solve(plant.at(q[k], qd[k], qdd[k], wrench[k]),
+                                 guess=u[k - 1] if k else None)
     return StaticOptimum(time, u, reserve, plant.muscle_names, plant.joint_names)
 
 
