@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
-import threading
 from pathlib import Path
 
 import master
@@ -45,10 +43,6 @@ def command(args: argparse.Namespace) -> int:
         system = master.bind(loaded)
         bar = None if args.quiet or not sys.stderr.isatty() else \
             ProgressBar(loaded.start, loaded.stop)
-        if not args.no_figures:
-            # The figures' modules (matplotlib) load on the other core while the C loop simulates.
-            threading.Thread(target=importlib.import_module, args=("master.paper.report",),
-                             daemon=True).start()
         result = simulation.run(system, bar, output)
         if bar:
             bar.close()

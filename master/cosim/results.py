@@ -225,13 +225,19 @@ class ResultFile:
         none twice). The sidecar's row count is taken from the file at the commit."""
         if not len(rows):
             return
+        import pyarrow as pa
+        import pyarrow.csv
+
+        names = [str(i) for i in range(rows.shape[1])]
+        table = pa.Table.from_arrays([pa.array(rows[:, i]) for i in range(rows.shape[1])],
+                                     names=names)
         if self._parquet is not None:
-            import pyarrow as pa
-            self._parquet.write_table(pa.Table.from_arrays(
-                [pa.array(rows[:, i]) for i in range(rows.shape[1])], schema=self._schema))
+            self._parquet.write_table(table.rename_columns(self.columns))
         else:
-            self._file.write(pd.DataFrame(rows).to_csv(header=False, index=False,
-                                                       float_format="%.17g"))
+            # Arrow writes each number in the shortest text that reads back to the same bits.
+            self._file.flush()
+            pyarrow.csv.write_csv(table, self._file.buffer,
+                                  pyarrow.csv.WriteOptions(include_header=False))
 
     def commit(self, result: Result) -> Path:
         """Make the written rows the result at ``path``, with ``result``'s metadata (Ctrl-C and

@@ -125,7 +125,7 @@ class Declaration:
 def load(path: Path) -> Declaration:
     """Read and check a model.yaml; value references are numbered in declaration order from 1."""
     with open(path) as f:
-        data = yaml.safe_load(f)
+        data = yaml.load(f, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))  # libyaml: faster
     if not isinstance(data, dict) or "variables" not in data:
         raise DeclarationError(f"{path}: expected a mapping with 'variables'")
     lists = _element_lists(data.get("elements", {}), path)

@@ -10,7 +10,6 @@ linear solves per sample instead of many.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import lsq_linear
 
 MAX_PASSES = 200
 
@@ -49,6 +48,8 @@ def solve(A: np.ndarray, b: np.ndarray, guess: np.ndarray | None = None) -> np.n
         if not wants_in.any():
             return x
         free[np.flatnonzero(wants_in)[np.argmax(np.abs(gradient[wants_in]))]] = True
+    from scipy.optimize import lsq_linear  # a slow import, for a case that should not happen
+
     return np.clip(lsq_linear(A, b, bounds=(0.0, 1.0), method="bvls").x, 0.0, 1.0)
 
 
