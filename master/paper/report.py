@@ -533,7 +533,7 @@ def _saturation_section(runs: list[Run]) -> list[str]:
                if "human.F_M[1]" in r.frame and "human.Psi[1]" in r.frame}
     names = muscle_names(next(iter(shares.values())).size)
     over = {n: [names[i] for i in np.flatnonzero(s > 0.02)] for n, s in shares.items()}
-    lines = [f"## Saturation and passive force", "",
+    lines = ["## Saturation and passive force", "",
              f"Share of the recorded samples at u >= {analysis.SATURATED} per muscle [%] (the bound "
              "is 2 %), and the peak passive force F_M - u Ψ [N] where recorded.", ""]
     lines += [f"- {name}: {', '.join(m) if m else 'no element'} above 2 %" for name, m in over.items()]
