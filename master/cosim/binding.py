@@ -20,7 +20,7 @@ from typing import Any, NoReturn
 import numpy as np
 import pandas as pd
 
-from master.cosim import graph
+from master.cosim import graph, tables
 from master.cosim.scenario import Scenario, ScenarioError, Table, is_fmu_path
 from master.cosim.templates import Template
 from master.fmu import interface
@@ -439,7 +439,7 @@ class _Binder:
         if not path.is_file():
             self.fail(place, f"file not found: {path}")
         try:
-            frame = pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
+            frame = tables.read(path)
         except ImportError as error:
             self.fail(place, f"cannot read Parquet: {error}")
         except Exception as error:  # pandas raises many kinds for malformed files

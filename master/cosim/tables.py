@@ -7,7 +7,11 @@ numbers with the same arithmetic.
 
 from __future__ import annotations
 
+import functools
+from pathlib import Path
+
 import numpy as np
+import pandas as pd
 
 
 def interpolate(times: np.ndarray, values: np.ndarray, t: float | np.ndarray,
@@ -25,8 +29,17 @@ def interpolate(times: np.ndarray, values: np.ndarray, t: float | np.ndarray,
     """
     if np.ndim(t) == 0:
         return _at(times, values, float(t), hold)
-    return np.array([_at(times, values, float(x), hold) for x in np.asarray(t)]).reshape(
-        len(t), *values.shape[1:])
+    t = np.asarray(t, dtype=float)
+    i = np.searchsorted(times, t, side="right")
+    before, after = np.clip(i - 1, 0, len(times) - 1), np.clip(i, 0, len(times) - 1)
+    rows = values[before].astype(float)
+    between = (i > 0) & (i < len(times))
+    if not hold and between.any():
+        b, a = before[between], after[between]
+        w = (t[between] - times[b]) / (times[a] - times[b])
+        rows[between] = values[b] + w.reshape(-1, *[1] * (values.ndim - 1)) * (values[a] - values[b])
+    rows[i == 0] = values[0]
+    return rows
 
 
 def _at(times: np.ndarray, values: np.ndarray, t: float, hold: bool) -> np.ndarray:
@@ -39,3 +52,16 @@ def _at(times: np.ndarray, values: np.ndarray, t: float, hold: bool) -> np.ndarr
         return values[i - 1]
     w = (t - times[i - 1]) / (times[i] - times[i - 1])
     return values[i - 1] + w * (values[i] - values[i - 1])
+
+
+def read(path: Path) -> pd.DataFrame:
+    """A table file (CSV or Parquet) as a frame, read once while the file stays as it is (a sweep
+    binds the same tables for every sample). The frame is shared: do not change it."""
+    path = Path(path).resolve()
+    stat = path.stat()
+    return _read(path, stat.st_mtime_ns, stat.st_size)
+
+
+@functools.lru_cache(maxsize=16)
+def _read(path: Path, mtime_ns: int, size: int) -> pd.DataFrame:
+    return pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)

@@ -98,7 +98,7 @@ def table(path: Path, base: str) -> tuple[np.ndarray, np.ndarray]:
     """The time column and the columns ``base[1..n]`` of a CSV table (samples x n)."""
     if not path.is_file():
         raise AnalysisError(f"table not found: {path}")
-    frame = pd.read_csv(path)
+    frame = tables.read(path)
     columns = [c for c in frame.columns if c.startswith(base + "[")]
     if not columns:
         raise AnalysisError(f"{path.name} has no columns {base}[...]")

@@ -1,0 +1,33 @@
+"""master.cosim.tables: one interpolation for a time and for many, and table files read once."""
+
+import os
+
+import numpy as np
+import pytest
+
+from master.cosim import tables
+
+
+@pytest.mark.parametrize("hold", [False, True])
+def test_many_times_give_what_each_time_gives_to_the_bit(hold):
+    rng = np.random.default_rng(1)
+    times = np.cumsum(rng.uniform(0.1, 1.0, 50))
+    values = rng.normal(size=(50, 3))
+    asked = np.concatenate([[times[0] - 1, times[0], times[-1], times[-1] + 1],
+                            rng.uniform(times[0] - 2, times[-1] + 2, 500)])
+    each = np.array([tables.interpolate(times, values, float(t), hold) for t in asked])
+    np.testing.assert_array_equal(tables.interpolate(times, values, asked, hold), each)
+    # between two rows, linear: the midpoint is the mean of its neighbours
+    mid = 0.5 * (times[3] + times[4])
+    expected = values[3] if hold else 0.5 * (values[3] + values[4])
+    np.testing.assert_allclose(tables.interpolate(times, values, mid, hold), expected, rtol=1e-12)
+
+
+def test_a_table_file_is_read_again_once_it_changed(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_text("time,x\n0,1\n1,2\n")
+    first = tables.read(path)
+    assert tables.read(path) is first
+    path.write_text("time,x\n0,5\n1,6\n2,7\n")
+    os.utime(path, ns=(1, 1))  # a new modification time, whatever the clock's resolution
+    assert list(tables.read(path)["x"]) == [5, 6, 7]
