@@ -15,6 +15,7 @@ import os
 import signal
 import sys
 
+from master import errors
 from master.errors import EXIT_INTERRUPTED, EXIT_OK, ExocosimError
 
 # command -> (module, help); each module has add_arguments(parser) and command(args).
@@ -61,16 +62,14 @@ def _module(name: str):
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``exocosim`` console script; returns the exit code."""
-    previous = signal.signal(signal.SIGTERM, _terminate)
+    # SIGTERM as Ctrl-C: a run stops the same way (partial results kept, FMUs freed).
+    previous = {s: signal.signal(s, errors.interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         return _main(argv)
     finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
-def _terminate(signum, frame) -> None:
-    """SIGTERM as Ctrl-C: a run stops the same way (partial results kept, FMUs freed)."""
-    raise KeyboardInterrupt
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        errors.interrupt_handled()
 
 
 def _main(argv: list[str] | None) -> int:

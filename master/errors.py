@@ -32,3 +32,27 @@ class RunFailure(ExocosimError, RuntimeError):
     """A simulation that stopped early: an FMU failed or a value diverged."""
 
     exit_code = EXIT_FAILURE
+
+
+# Ctrl-C and SIGTERM, remembered: a KeyboardInterrupt raised where Python cannot pass it on (inside
+# a callback from C, such as an FMU's logger) would otherwise be lost, and the run would go on.
+_interrupted = False
+
+
+def interrupt(signum: int | None = None, frame: object = None) -> None:
+    """The handler of SIGINT and SIGTERM: remember the request and raise KeyboardInterrupt."""
+    global _interrupted
+    _interrupted = True
+    raise KeyboardInterrupt
+
+
+def check_interrupt() -> None:
+    """Raise KeyboardInterrupt again if an interruption was asked for and not yet handled."""
+    if _interrupted:
+        raise KeyboardInterrupt
+
+
+def interrupt_handled() -> None:
+    """The interruption has stopped what it was meant to stop."""
+    global _interrupted
+    _interrupted = False

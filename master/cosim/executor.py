@@ -23,7 +23,7 @@ from master.cosim.recording import Recorder
 from master.cosim.scenario import Adaptive, Scenario
 from master.cosim.schedule import Op, Schedule
 from master.cosim.statistics import Statistics
-from master.errors import RunFailure
+from master.errors import RunFailure, check_interrupt
 from master.fmu.instance import FmuError, FmuTerminated
 
 Progress = Callable[[float], None]
@@ -158,6 +158,7 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
         if t > s.stop - tiny:
             t = s.stop
         stats.account(h_k, iterations, network.bond_residual, rolls_back=schedule is None)
+        check_interrupt()
         bad = network.non_finite_input()
         if bad:
             raise RunFailure(f"{bad} in the step to t = {t:.9g} s: the simulation diverged")

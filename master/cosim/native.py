@@ -34,7 +34,7 @@ from master.cosim import results
 from master.cosim.recording import Recorder
 from master.cosim.schedule import Op, Schedule
 from master.cosim.statistics import Statistics
-from master.errors import RunFailure
+from master.errors import RunFailure, check_interrupt
 from master.fmu import build
 from master.fmu.instance import FmuError, FmuTerminated, IntegerPort, RealPort
 
@@ -324,6 +324,7 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
                                   state.k + STEPS_PER_CALL)
             recorder.count = state.rows
             recorder.check()  # the rows of this call: finite, inside the scenario's limits
+            check_interrupt()
             if code == _RECORD_FULL:
                 with results.signals_deferred():  # the loop's count and the recorder's agree
                     recorder.flush()

@@ -21,7 +21,7 @@ from master.cosim.executor import Progress
 from master.cosim.network import Network
 from master.cosim.recording import Recorder, width
 from master.cosim.statistics import Statistics
-from master.errors import RunFailure
+from master.errors import RunFailure, check_interrupt, interrupt_handled
 from master.fmu.instance import Instance, MessageLog
 
 
@@ -68,6 +68,7 @@ def run(system: System, progress: Progress | None = None,
         if output is not None:
             file = results.ResultFile(output, recorder.columns)
             recorder.sink = file.append
+        check_interrupt()  # a Ctrl-C lost in a callback from an FMU while it started
         make = algorithms.SCHEDULES.get(system.scenario.algorithm.name)
         schedule = make(system, network) if make else None
         if use_native:
@@ -76,6 +77,7 @@ def run(system: System, progress: Progress | None = None,
         else:
             message = executor.run(system, network, recorder, stats, schedule, progress)
     except KeyboardInterrupt:
+        interrupt_handled()
         status, message = "interrupted", "interrupted by the user"
     except RunFailure as error:
         status, message = "failed", str(error)

@@ -9,6 +9,7 @@ import pytest
 
 import master
 from master.fmu.interface import InterfaceError
+from master import errors
 from master.cosim import scenario, simulation
 from master.cosim.scenario import ScenarioError
 from tests.master.conftest import rewrite, two_mass
@@ -155,3 +156,21 @@ def test_boolean_outputs_are_recorded(write_scenario):
     np.testing.assert_array_equal(frame["process.drilling"], [0, 0, 1, 1, 0, 1, 1, 0, 0])
     np.testing.assert_allclose(frame["process.F_Ee[1]"], [0, 0, -10, -10, 0, -10, -10, 0, 0],
                                atol=1e-12)  # the feed reaction acts along world -x
+
+
+@pytest.mark.parametrize("name", ["iterative", "gauss_seidel"])  # the Python executor, the C executor
+def test_a_ctrl_c_lost_in_a_callback_still_stops_the_run(write_scenario, name):
+    """A KeyboardInterrupt raised inside a callback from C (an FMU's logger) cannot propagate; the
+    request is remembered and the executor stops at its next check."""
+    def progress(t: float) -> None:
+        if t > 0.05:
+            try:
+                errors.interrupt()
+            except KeyboardInterrupt:
+                pass  # as ctypes does with an exception in a callback
+
+    system = bind(write_scenario, two_mass(stop=1000.0, step=1e-3, algorithm={"name": name}))
+    result = simulation.run(system, progress)
+    assert result.status == "interrupted"
+    assert 0.05 < result.frame["time"].iloc[-1] < 1000.0
+    errors.check_interrupt()  # handled: nothing left to raise
