@@ -205,7 +205,8 @@ def test_a_signal_during_start_up_is_one_line_without_a_traceback(write_scenario
     time.sleep(delay)
     child.send_signal(signal.SIGINT)
     _, err = child.communicate(timeout=60)
-    assert child.returncode in (1, 130), err
+    # 130, or ended by the SIGINT itself (-2 here), which a shell reports as 130 too
+    assert child.returncode in (1, 130, -signal.SIGINT), err
     one_line(err)
     assert not extraction_folders(child.pid)
 
