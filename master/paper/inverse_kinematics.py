@@ -179,11 +179,6 @@ class HandIk:
             jacobians.append(w.rhythm * jacobian)
         return np.concatenate(rows), np.vstack(jacobians)
 
-    def conoid_stretch(self, q: np.ndarray) -> float:
-        """Length of the conoid ligament beyond its rest length [m] (negative: slack)."""
-        self._kinematics(q)
-        return self._conoid_stretch()[0]
-
     def _conoid_stretch(self) -> tuple[float, np.ndarray]:
         """L - L_0 of the current kinematics and its gradient dL/dq."""
         (a, b), rest = self.conoid

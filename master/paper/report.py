@@ -21,6 +21,7 @@ and ``summary.md`` with the numbers. Each figure is drawn from those of the give
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import traceback
 from pathlib import Path
@@ -83,17 +84,23 @@ def effort_cases(runs: list[Run]) -> dict[tuple[bool, bool], Run]:
     return {key: run for key, run in cases.items() if run is not None}
 
 
+@functools.cache
+def _human() -> declaration.Declaration:
+    """The human FMU's declaration (its model.yaml), read once for all the report's labels."""
+    return declaration.load(build.SOURCES / "human" / "model.yaml")
+
+
 def joint_labels(names: list[str]) -> list[str]:
     """``GH_z`` -> ``GH_z (glenohumeral, humeral elevation)``, as the human's model.yaml names its
     joints; a name it does not list stays as it is."""
-    joints = declaration.load(build.SOURCES / "human" / "model.yaml").element_lists.get("joint", [])
+    joints = _human().element_lists.get("joint", [])
     labels = {e.name: e.label for e in joints}
     return [labels.get(name, name) for name in names]
 
 
 def muscle_names(count: int) -> list[str]:
     """Names of the human FMU's muscles, in its order (declared in its model.yaml)."""
-    names = declaration.load(build.SOURCES / "human" / "model.yaml").names("muscle")
+    names = _human().names("muscle")
     return names if len(names) == count else [f"muscle {i + 1}" for i in range(count)]
 
 
