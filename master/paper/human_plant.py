@@ -34,28 +34,35 @@ PARAMETER_DEFAULTS: dict[str, Any] = {"payload_mass": 0.0, "payload_inertia": [0
                                       "damping_scale": 1.0, "contact_damping": 2.0}
 
 
-def ellipsoid_distance(x: np.ndarray, radii: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-    """scapula.c's distance of a point x (in the ellipsoid's frame) from the ellipsoid with these
-    radii: g = f / |grad f| of f = sum x_i^2 / r_i^2 - 1, the distance to first order (positive
-    outside, minus the contact's depth), its gradient and the unit normal grad f / |grad f|."""
+def ellipsoid_distance(x: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """scapula.c's distance of points x (in the ellipsoid's frame; ... x 3) from the ellipsoid with
+    these radii: g = f / |grad f| of f = sum x_i^2 / r_i^2 - 1, the distance to first order (positive
+    outside, minus the contact's depth), its gradient and the unit normal grad f / |grad f|; one of
+    each per point (a number for a single point)."""
     r2 = radii ** 2
-    f = np.sum(x * x / r2) - 1
+    f = np.sum(x * x / r2, axis=-1) - 1
     grad, hess = 2 * x / r2, 2 / r2
-    G = np.linalg.norm(grad)
-    if not G > 1e-12:   # only the centre has no gradient; there the depth is the smallest radius
-        G = 1 / radii.min()
-        grad = np.array([0.0, 0.0, G])
-    n = grad / G
-    return f / G, n - f * hess * grad / G ** 3, n
+    G = np.linalg.norm(grad, axis=-1)
+    centre = ~(G > 1e-12)   # only the centre has no gradient; there the depth is the smallest radius
+    if np.any(centre):
+        G = np.where(centre, 1 / radii.min(), G)
+        grad = np.where(centre[..., None], [0.0, 0.0, 1 / radii.min()], grad)
+    n = grad / G[..., None]
+    return f / G, n - f[..., None] * hess * grad / G[..., None] ** 3, n
 
 
 @dataclass(frozen=True)
 class PlantState:
-    """The plant at one (q, q'): what the muscles can do there and the torque they must make."""
+    """The plant at one (q, q'): what the muscles can do there and the torque they must make. Along a
+    motion (:meth:`HumanPlant.along`) each array has a leading axis of samples."""
 
     J_M: np.ndarray            # muscle Jacobian -dl_M/dq (muscles x joints) [m]
     capacity: MuscleCapacity   # each element's F_M = u psi + passive
     tau_required: np.ndarray   # the muscle torque J_M^T F_M the motion and the wrenches need [N m]
+
+    def sample(self, k: int) -> PlantState:
+        """The state at sample k of a motion's."""
+        return PlantState(J_M=self.J_M[k], capacity=self.capacity.sample(k), tau_required=self.tau_required[k])
 
 
 class HumanPlant:
@@ -144,65 +151,130 @@ class HumanPlant:
     # -- forces --
 
     def _contact(self, p: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """scapula.c's thorax_contact: the force on a point at p moving with v (world)."""
+        """scapula.c's thorax_contact: the force on points at p moving with v (world; ... x 3)."""
         R = self.thorax_rotation
-        x, vel = R.T @ (p - self.thorax_centre), R.T @ v
+        x, vel = (p - self.thorax_centre) @ R, v @ R   # R^T y of each point y
         g, grad_g, n = ellipsoid_distance(x, self.thorax_radii)
         d, e = -g, self.contact_smoothing
         d_smooth = 0.5 * (d + np.sqrt(d * d + e * e))
-        damping = max(self.contact_damping * -(n @ vel), -1.0)
-        return R @ (self.contact_stiffness * d_smooth * (grad_g + damping * n))
+        damping = np.maximum(self.contact_damping * -np.sum(n * vel, axis=-1), -1.0)
+        return (self.contact_stiffness * d_smooth[..., None] * (grad_g + damping[..., None] * n)) @ R.T
 
     def _ligament(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """scapula.c's ligament_evaluate: the force on the scapula point b (a gets its opposite)."""
+        """scapula.c's ligament_evaluate: the force on the scapula points b (a gets its opposite;
+        ... x 3)."""
         x = b - a
-        length = np.linalg.norm(x)
+        length = np.linalg.norm(x, axis=-1)
         stretch = length - self.conoid_rest_length
-        if stretch <= 0 or length <= 0:
-            return np.zeros(3)
-        return -self.conoid_stiffness * stretch * x / length
+        taut = ((stretch > 0) & (length > 0))[..., None]
+        force = -self.conoid_stiffness * stretch[..., None] * x / np.where(taut, length[..., None], 1.0)
+        return np.where(taut, force, 0.0)
 
-    def _site_jacobian(self, site: int, rotation: bool = False) -> np.ndarray:
-        jacp, jacr = np.zeros((3, self.m.nv)), np.zeros((3, self.m.nv))
-        mujoco.mj_jacSite(self.m, self.d, jacp, jacr, site)
-        return np.vstack([jacp, jacr]) if rotation else jacp
+    def _record_sites(self, position: np.ndarray, jacobian: np.ndarray) -> None:
+        """The positions (4 x 3) and translational Jacobians (4 x 3 x joints) of the scapula's sites
+        (TS, AI, conoid_scapula, conoid_clavicle) at the current state, written into the arrays given."""
+        for j, site in enumerate(self.sites):
+            mujoco.mj_jacSite(self.m, self.d, jacobian[j], None, site)
+        position[:] = self.d.site_xpos[self.sites]
+
+    def _current_sites(self) -> tuple[np.ndarray, np.ndarray]:
+        position, jacobian = np.zeros((len(self.sites), 3)), np.zeros((len(self.sites), 3, self.m.nv))
+        self._record_sites(position, jacobian)
+        return position, jacobian
+
+    def _scapula_torque(self, position: np.ndarray, jacobian: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+        """The generalized force of the contact at TS and AI and of the conoid ligament.
+
+        ========  ==============================================================================
+        position  the scapula's sites (as :meth:`_record_sites` gives them; ... x 4 x 3) [m]
+        jacobian  their translational Jacobians (... x 4 x 3 x joints)
+        qvel      the joint velocities (... x joints) [rad/s]
+        ========  ==============================================================================
+        """
+        contact_jacobian = jacobian[..., :2, :, :]
+        velocity = np.einsum("...kij,...j->...ki", contact_jacobian, qvel)
+        contact = self._contact(position[..., :2, :], velocity)
+        ligament = self._ligament(position[..., 3, :], position[..., 2, :])
+        return (np.einsum("...kij,...ki->...j", contact_jacobian, contact)
+                + np.einsum("...ij,...i->...j", jacobian[..., 2, :, :] - jacobian[..., 3, :, :], ligament))
 
     def scapula_torque(self) -> np.ndarray:
         """The generalized force of the contact at TS and AI and of the conoid ligament, at the state
         of the last :meth:`at`."""
-        qvel, tau = self.d.qvel, np.zeros(self.m.nv)
-        jac = [self._site_jacobian(s) for s in self.sites]
-        for k in (0, 1):
-            force = self._contact(self.d.site_xpos[self.sites[k]].copy(), jac[k] @ qvel)
-            tau += jac[k].T @ force
-        force = self._ligament(self.d.site_xpos[self.sites[3]].copy(), self.d.site_xpos[self.sites[2]].copy())
-        return tau + (jac[2] - jac[3]).T @ force
+        return self._scapula_torque(*self._current_sites(), self.d.qvel)
 
     def constraint_directions(self) -> np.ndarray:
         """joints x 3: the generalized force of a unit normal force of the thorax on TS and on AI, and
         of a unit tension of the conoid ligament, at the state of the last :meth:`at`."""
-        jac = [self._site_jacobian(s) for s in self.sites]
-        columns = []
-        for k in (0, 1):
-            normal = self._contact(self.d.site_xpos[self.sites[k]].copy(), np.zeros(3))
-            columns.append(jac[k].T @ (normal / np.linalg.norm(normal)))
-        clavicle, scapula = self.d.site_xpos[self.sites[3]], self.d.site_xpos[self.sites[2]]
+        position, jacobian = self._current_sites()
+        normal = self._contact(position[:2], np.zeros((2, 3)))
+        columns = [jacobian[k].T @ (normal[k] / np.linalg.norm(normal[k])) for k in (0, 1)]
+        clavicle, scapula = position[3], position[2]
         towards_clavicle = (clavicle - scapula) / np.linalg.norm(clavicle - scapula)
-        columns.append((jac[2] - jac[3]).T @ towards_clavicle)
+        columns.append((jacobian[2] - jacobian[3]).T @ towards_clavicle)
         return np.column_stack(columns)
+
+    # -- the plant along a motion --
+
+    def along(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, wrench: np.ndarray) -> PlantState:
+        """The plant at each sample of a motion, as :meth:`at` gives it at one (arrays with a leading
+        axis of samples); the model is left at the last sample.
+
+        ======  ==============================================================================
+        q, qd   joint angles [rad] and velocities [rad/s] (samples x joints)
+        qdd     accelerations [rad/s^2] (samples x joints)
+        wrench  the wrench on the hand, force [N] and moment about H_c [N m], world (samples x 6)
+        ======  ==============================================================================
+
+        Only the kinematics and the inverse dynamics go sample by sample through MuJoCo; the muscle
+        law and the scapula's forces are evaluated for all samples at once.
+        """
+        motion = _Motion.empty(self.m, len(q), len(self.sites))
+        for k in range(len(q)):
+            self.d.qpos[:], self.d.qvel[:], self.d.qacc[:] = q[k], qd[k], qdd[k]
+            mujoco.mj_inverse(self.m, self.d)  # positions, velocities, qfrc_inverse (gravity, damping, limits)
+            self._record(motion, k)
+        hand = np.einsum("kij,ki->kj", motion.hand_jacobian, np.asarray(wrench, float))
+        scapula = self._scapula_torque(motion.site_position, motion.site_jacobian, np.asarray(qd, float))
+        tau = motion.bias - scapula - hand
+        return PlantState(J_M=-motion.ten_J, capacity=capacity(self.muscles, motion.length, motion.velocity),
+                          tau_required=tau)
+
+    def _record(self, motion: _Motion, k: int) -> None:
+        """Sample k of the motion from MuJoCo's data after mj_inverse."""
+        m, d = self.m, self.d
+        # dl_M/dq, stored sparse by row (as human.c reads it)
+        mujoco.mju_sparse2dense(motion.ten_J[k], d.ten_J, m.ten_J_rownnz, m.ten_J_rowadr, m.ten_J_colind)
+        motion.bias[k], motion.length[k], motion.velocity[k] = d.qfrc_inverse, d.ten_length, d.ten_velocity
+        mujoco.mj_jacSite(m, d, motion.hand_jacobian[k, :3], motion.hand_jacobian[k, 3:], self.hand_site)
+        self._record_sites(motion.site_position[k], motion.site_jacobian[k])
 
     # -- the plant at one state --
 
     def at(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, wrench: np.ndarray) -> PlantState:
         """The plant at positions q, velocities q', accelerations q'' with the wrench (force, moment
         about H_c; world) on the hand: the muscles' capacity and the muscle torque needed."""
-        d = self.d
-        d.qpos[:], d.qvel[:], d.qacc[:] = q, qd, qdd
-        mujoco.mj_inverse(self.m, d)  # positions, velocities, qfrc_inverse (gravity, damping, limits)
-        ten_J = np.zeros((self.m.ntendon, self.m.nv))  # dl_M/dq, stored sparse by row (as human.c reads it)
-        mujoco.mju_sparse2dense(ten_J, d.ten_J, self.m.ten_J_rownnz, self.m.ten_J_rowadr, self.m.ten_J_colind)
-        J_M = -ten_J
-        hand = self._site_jacobian(self.hand_site, rotation=True)
-        tau = d.qfrc_inverse - self.scapula_torque() - hand.T @ np.asarray(wrench, float)
-        return PlantState(J_M=J_M, capacity=capacity(self.muscles, d.ten_length.copy(), d.ten_velocity.copy()),
-                          tau_required=tau)
+        one = (np.asarray(x, float)[None] for x in (q, qd, qdd, wrench))
+        return self.along(*one).sample(0)
+
+
+@dataclass(frozen=True)
+class _Motion:
+    """What MuJoCo gives at each sample of a motion (leading axis: samples)."""
+
+    bias: np.ndarray            # qfrc_inverse: gravity, Coriolis, inertia, damping, limits [N m]
+    ten_J: np.ndarray           # dl_M/dq (muscles x joints) [m]
+    length: np.ndarray          # musculotendon lengths [m]
+    velocity: np.ndarray        # their rates [m/s]
+    hand_jacobian: np.ndarray   # of the hand site, translation over rotation (6 x joints)
+    site_position: np.ndarray   # the scapula's sites (sites x 3) [m]
+    site_jacobian: np.ndarray   # their translational Jacobians (sites x 3 x joints)
+
+    @classmethod
+    def empty(cls, m: mujoco.MjModel, samples: int, sites: int) -> _Motion:
+        """Zeros for samples samples of the model m with this many scapula sites."""
+        nv, muscles = m.nv, m.ntendon
+        return cls(bias=np.zeros((samples, nv)), ten_J=np.zeros((samples, muscles, nv)),
+                   length=np.zeros((samples, muscles)), velocity=np.zeros((samples, muscles)),
+                   hand_jacobian=np.zeros((samples, 6, nv)), site_position=np.zeros((samples, sites, 3)),
+                   site_jacobian=np.zeros((samples, sites, 3, nv)))

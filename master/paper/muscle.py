@@ -91,6 +91,11 @@ class MuscleCapacity:
         """F_M of eq. (4) for activations u (clipped to [0, 1], as the FMU does)."""
         return np.clip(u, 0.0, 1.0) * self.psi + self.passive
 
+    def sample(self, k: int) -> MuscleCapacity:
+        """The capacity at sample k of one evaluated along a motion (arrays of samples x elements)."""
+        return MuscleCapacity(psi=self.psi[k], passive=self.passive[k], fibre_length=self.fibre_length[k],
+                              fibre_speed=self.fibre_speed[k])
+
 
 def capacity(p: MuscleParameters, length: np.ndarray, velocity: np.ndarray) -> MuscleCapacity:
     """The elements' active and passive force at musculotendon lengths [m] and lengthening velocities

@@ -58,11 +58,12 @@ def solve(state: PlantState, reserve_torque: float = RESERVE_TORQUE,
     """
     active = state.J_M.T * state.capacity.psi               # joints x muscles: torque per unit u
     target = state.tau_required - state.J_M.T @ state.capacity.passive
-    muscles = active.shape[1]
-    # sum u^2 + |target - active u|^2 / r_0^2, with r = target - active u
-    A = np.vstack([active / reserve_torque, np.eye(muscles)])
-    b = np.concatenate([target / reserve_torque, np.zeros(muscles)])
-    u = box_least_squares.solve(A, b, guess)
+    # sum u^2 + |target - active u|^2 / r_0^2, with r = target - active u: |A u - b|^2 of
+    # A = [active / r_0; I], b = [target / r_0; 0], whose normal equations skip the identity's rows
+    scaled = active / reserve_torque
+    H = scaled.T @ scaled
+    H += np.eye(len(H))
+    u = box_least_squares.solve_normal(H, scaled.T @ (target / reserve_torque), guess)
     return u, target - active @ u
 
 
@@ -103,11 +104,11 @@ def optimize(plant: HumanPlant, time: np.ndarray, q: np.ndarray, qd: np.ndarray,
     """
     if qdd is None:
         qdd = np.gradient(qd, time, axis=0) if time.size > 1 else np.zeros_like(qd)
+    states = plant.along(q, qd, qdd, wrench)
     u = np.zeros((time.size, len(plant.muscle_names)))
     reserve = np.zeros((time.size, len(plant.joint_names)))
     for k in range(time.size):
-        u[k], reserve[k] = solve(plant.at(q[k], qd[k], qdd[k], wrench[k]),
-                                 guess=u[k - 1] if k else None)
+        u[k], reserve[k] = solve(states.sample(k), guess=u[k - 1] if k else None)
     return StaticOptimum(time, u, reserve, plant.muscle_names, plant.joint_names)
 
 

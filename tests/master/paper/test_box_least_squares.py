@@ -28,3 +28,15 @@ def test_an_unconstrained_optimum_inside_the_box_is_the_plain_least_squares():
     inside = np.linalg.lstsq(A, b, rcond=None)[0]
     assert np.all((inside > 0) & (inside < 1))
     np.testing.assert_allclose(box_least_squares.solve(A, b), inside, atol=1e-12)
+
+
+def test_the_normal_equations_give_the_same_optimum_and_so_does_the_fallback(monkeypatch):
+    rng = np.random.default_rng(7)
+    n, m = 12, 8
+    A = np.vstack([rng.normal(size=(m, n)) * 30.0, np.eye(n)])
+    b = np.concatenate([rng.normal(size=m) * 60.0, np.zeros(n)])
+    expected = lsq_linear(A, b, bounds=(0.0, 1.0), method="bvls").x
+    np.testing.assert_allclose(box_least_squares.solve_normal(A.T @ A, A.T @ b), expected, atol=1e-8)
+    # where the active set does not settle, BVLS takes over from the same H and g
+    monkeypatch.setattr(box_least_squares, "MAX_PASSES", 0)
+    np.testing.assert_allclose(box_least_squares.solve_normal(A.T @ A, A.T @ b), expected, atol=1e-8)
