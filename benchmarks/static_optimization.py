@@ -32,7 +32,8 @@ def timed(result, runs: int) -> tuple[float, float, int]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=7, help="timed repetitions (the fastest reported)")
-    parser.add_argument("--stop", type=float, default=None, help="simulated duration [s] (default: the scenario's)")
+    parser.add_argument("--stop", type=float, default=None,
+                        help="simulated duration [s] (default: the scenario's)")
     args = parser.parse_args(argv)
     build.ensure_built(None)
     result = master.run_file(SCENARIO, [] if args.stop is None else [f"stop={args.stop}"])

@@ -62,7 +62,8 @@ class PlantState:
 
     def sample(self, k: int) -> PlantState:
         """The state at sample k of a motion's."""
-        return PlantState(J_M=self.J_M[k], capacity=self.capacity.sample(k), tau_required=self.tau_required[k])
+        return PlantState(J_M=self.J_M[k], capacity=self.capacity.sample(k),
+                          tau_required=self.tau_required[k])
 
 
 class HumanPlant:
@@ -178,6 +179,7 @@ class HumanPlant:
         position[:] = self.d.site_xpos[self.sites]
 
     def _current_sites(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_record_sites` into new arrays."""
         position, jacobian = np.zeros((len(self.sites), 3)), np.zeros((len(self.sites), 3, self.m.nv))
         self._record_sites(position, jacobian)
         return position, jacobian
@@ -232,7 +234,7 @@ class HumanPlant:
         motion = _Motion.empty(self.m, len(q), len(self.sites))
         for k in range(len(q)):
             self.d.qpos[:], self.d.qvel[:], self.d.qacc[:] = q[k], qd[k], qdd[k]
-            mujoco.mj_inverse(self.m, self.d)  # positions, velocities, qfrc_inverse (gravity, damping, limits)
+            mujoco.mj_inverse(self.m, self.d)  # kinematics, qfrc_inverse (gravity, damping, limits)
             self._record(motion, k)
         hand = np.einsum("kij,ki->kj", motion.hand_jacobian, np.asarray(wrench, float))
         scapula = self._scapula_torque(motion.site_position, motion.site_jacobian, np.asarray(qd, float))
@@ -272,7 +274,7 @@ class _Motion:
 
     @classmethod
     def empty(cls, m: mujoco.MjModel, samples: int, sites: int) -> _Motion:
-        """Zeros for samples samples of the model m with this many scapula sites."""
+        """Zeros for a motion of this many samples of the model m, with this many scapula sites."""
         nv, muscles = m.nv, m.ntendon
         return cls(bias=np.zeros((samples, nv)), ten_J=np.zeros((samples, muscles, nv)),
                    length=np.zeros((samples, muscles)), velocity=np.zeros((samples, muscles)),
