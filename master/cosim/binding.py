@@ -18,7 +18,6 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 import numpy as np
-import pandas as pd
 
 from master.cosim import graph, tables
 from master.cosim.scenario import Scenario, ScenarioError, Table, is_fmu_path
@@ -414,8 +413,8 @@ class _Binder:
     def tables(self) -> list[TableInput]:
         inputs = []
         for name, table in self.scenario.tables.items():
-            frame = self.read_table(name, table)
-            times = self.numbers(frame, ["time"], f"tables.{name}.file", table.file)[:, 0]
+            content = self.read_table(name, table)
+            times = self.numbers(content, ["time"], f"tables.{name}.file", table.file)[:, 0]
             for column, target in table.connect.items():
                 place = f"tables.{name}.connect.{column}"
                 port = self.port(target, place, ("input",), "not an input: a table feeds an input")
@@ -423,50 +422,54 @@ class _Binder:
                     self.fail(place, f"{port} is {port.variable.type}; tables feed Real inputs")
                 names = [column] if not port.variable.shape else \
                     [column + n[len(port.variable.name):] for n in port.variable.element_names()]
-                missing = [n for n in names if n not in frame.columns]
+                missing = [n for n in names if n not in content.names]
                 if missing:
                     self.fail(place, f"{table.file.name} has no column {missing[0]!r} "
                                      f"({port} needs {len(names)}: {names[0]} ...)")
-                values = self.numbers(frame, names, place, table.file)
+                values = self.numbers(content, names, place, table.file)
                 if not np.isfinite(values).all():
                     self.fail(place, f"{table.file.name}: columns {column} hold non-finite values")
                 inputs.append(TableInput(name, port, times, values, table.interpolation))
         return inputs
 
-    def numbers(self, frame: pd.DataFrame, columns: list[str], place: str,
+    def numbers(self, table: tables.TableFile, columns: list[str], place: str,
                 path: Path) -> np.ndarray:
-        """The columns of a table as numbers, or a ScenarioError naming the first cell that is
-        not one."""
-        series = [frame[c] for c in columns]
-        if all(isinstance(s, pd.Series) and pd.api.types.is_numeric_dtype(s) for s in series):
-            # numbers already (a missing one is NaN either way), taken without a sub-frame
-            return np.column_stack([s.to_numpy(dtype=float) for s in series])
-        cells = frame[columns]
-        values = cells.apply(pd.to_numeric, errors="coerce").to_numpy(dtype=float)
-        bad = np.isnan(values) & cells.notna().to_numpy()
-        if bad.any():
-            row, column = np.argwhere(bad)[0]
-            self.fail(place, f"{path.name} row {row + 2} column {columns[column]}: "
-                             f"{cells.iat[row, column]!r} is not a number")
+        """The columns of a table as numbers (an empty cell NaN), or a ScenarioError naming the
+        first cell that is not one."""
+        if all(table.is_numeric(c) for c in columns):
+            return np.column_stack([table[c] for c in columns])
+        values = np.full((len(table), len(columns)), np.nan)
+        for k, column in enumerate(columns):
+            if table.is_numeric(column):
+                values[:, k] = table[column]
+                continue
+            for row, cell in enumerate(table[column]):
+                if cell is None:
+                    continue
+                try:
+                    values[row, k] = float(cell)
+                except ValueError:
+                    self.fail(place, f"{path.name} row {row + 2} column {column}: {cell!r} is not "
+                                     "a number")
         return values
 
-    def read_table(self, name: str, table: Table) -> pd.DataFrame:
+    def read_table(self, name: str, table: Table) -> tables.TableFile:
         place = f"tables.{name}.file"
         path = table.file
         if not path.is_file():
             self.fail(place, f"file not found: {path}")
         try:
-            frame = tables.read(path)
+            content = tables.read(path)
         except ImportError as error:
             self.fail(place, f"cannot read Parquet: {error}")
-        except Exception as error:  # pandas raises many kinds for malformed files
+        except Exception as error:  # Arrow raises many kinds for malformed files
             self.fail(place, f"{path.name} cannot be read ({type(error).__name__}: {error})")
-        if "time" not in frame.columns:
+        if "time" not in content.names:
             self.fail(place, f"{path.name} has no 'time' column")
-        times = self.numbers(frame, ["time"], place, path)[:, 0]
+        times = self.numbers(content, ["time"], place, path)[:, 0]
         if len(times) < 2 or not np.all(np.diff(times) > 0):
             self.fail(place, f"{path.name}: 'time' must increase strictly (at least two rows)")
-        return frame
+        return content
 
     # -- parameters --
 

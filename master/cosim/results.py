@@ -22,11 +22,13 @@ import signal
 import tempfile
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from master.errors import UsageError
+
+if TYPE_CHECKING:   # pandas is loaded where a table is made or read, not for every run
+    import pandas as pd
 
 FORMATS = (".csv", ".parquet")
 PACKAGES = ("exocosim", "fmpy", "mujoco", "numpy", "pandas", "scipy", "pydantic", "pyyaml")
@@ -80,6 +82,8 @@ class Result:
 
 def frame(columns: list[str], data: np.ndarray) -> pd.DataFrame:
     """The DataFrame of recorded rows (copied, so the run's buffers can go)."""
+    import pandas as pd
+
     return pd.DataFrame(np.array(data, copy=True), columns=columns)
 
 
@@ -230,9 +234,11 @@ class ResultFile:
         import pyarrow as pa
         import pyarrow.csv
 
+        from master.cosim import arrow_columns
+
         names = [str(i) for i in range(rows.shape[1])]
-        table = pa.Table.from_arrays([pa.array(rows[:, i]) for i in range(rows.shape[1])],
-                                     names=names)
+        table = pa.Table.from_arrays([arrow_columns.to_arrow(rows[:, i])
+                                      for i in range(rows.shape[1])], names=names)
         if self._parquet is not None:
             self._parquet.write_table(table.rename_columns(self.columns))
         else:
@@ -345,6 +351,8 @@ def load(path: Path | str) -> Result:
     path = Path(path)
     if not path.is_file():
         raise ResultError(f"result file not found: {path}")
+    import pandas as pd
+
     meta = _verified_metadata(path)
     try:
         table = pd.read_csv(path) if path.suffix == ".csv" else \

@@ -11,7 +11,6 @@ import functools
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 
 def interpolate(times: np.ndarray, values: np.ndarray, t: float | np.ndarray,
@@ -54,14 +53,58 @@ def _at(times: np.ndarray, values: np.ndarray, t: float, hold: bool) -> np.ndarr
     return values[i - 1] + w * (values[i] - values[i - 1])
 
 
-def read(path: Path) -> pd.DataFrame:
-    """A table file (CSV or Parquet) as a frame, read once while the file stays as it is (a sweep
-    binds the same tables for every sample). The frame is shared: do not change it."""
+class TableFile:
+    """A table file's columns by name: a number column as floats (an empty cell NaN), any other
+    column as its cells' text (an empty cell None), each in the file's row order."""
+
+    def __init__(self, columns: dict[str, np.ndarray]):
+        self._columns = columns
+
+    @property
+    def names(self) -> list[str]:
+        """The column names, in the file's order."""
+        return list(self._columns)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self._columns[name]
+
+    def __len__(self) -> int:
+        return len(next(iter(self._columns.values()), ()))
+
+    def is_numeric(self, name: str) -> bool:
+        """Whether every cell of the column is a number or empty."""
+        return self._columns[name].dtype.kind == "f"
+
+
+def read(path: Path) -> TableFile:
+    """A table file (CSV or Parquet), read once while the file stays as it is (a sweep binds the
+    same tables for every sample). The table is shared: do not change its columns."""
     path = Path(path).resolve()
     stat = path.stat()
     return _read(path, stat.st_mtime_ns, stat.st_size)
 
 
 @functools.lru_cache(maxsize=16)
-def _read(path: Path, mtime_ns: int, size: int) -> pd.DataFrame:
-    return pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
+def _read(path: Path, mtime_ns: int, size: int) -> TableFile:
+    # Arrow, not pandas: it parses each number to the nearest double (the bits the result writer's
+    # shortest text stands for), and a run need not load pandas.
+    import pyarrow as pa
+
+    from master.cosim import arrow_columns
+
+    if path.suffix == ".parquet":
+        import pyarrow.parquet as pq
+        table = pq.read_table(path)
+    else:
+        import pyarrow.csv
+        table = pyarrow.csv.read_csv(
+            path, convert_options=pyarrow.csv.ConvertOptions(strings_can_be_null=True))
+    columns = {}
+    for name, column in zip(table.column_names, table.columns):
+        kind = column.type
+        if pa.types.is_integer(kind) or pa.types.is_floating(kind) or pa.types.is_boolean(kind) \
+                or pa.types.is_null(kind):
+            columns[name] = arrow_columns.to_numpy(column)
+        else:   # text: binding says which cell is not a number
+            columns[name] = np.array(column.cast(pa.string()).to_pylist(), dtype=object)
+    return TableFile(columns)

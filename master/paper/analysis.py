@@ -98,11 +98,11 @@ def table(path: Path, base: str) -> tuple[np.ndarray, np.ndarray]:
     """The time column and the columns ``base[1..n]`` of a CSV table (samples x n)."""
     if not path.is_file():
         raise AnalysisError(f"table not found: {path}")
-    frame = tables.read(path)
-    columns = [c for c in frame.columns if c.startswith(base + "[")]
+    content = tables.read(path)
+    columns = [c for c in content.names if c.startswith(base + "[")]
     if not columns:
         raise AnalysisError(f"{path.name} has no columns {base}[...]")
-    return frame["time"].to_numpy(), frame[columns].to_numpy()
+    return content["time"], np.column_stack([content[c] for c in columns])
 
 
 def table_at(path: Path, base: str, times: np.ndarray) -> np.ndarray:

@@ -31,3 +31,28 @@ def test_a_table_file_is_read_again_once_it_changed(tmp_path):
     path.write_text("time,x\n0,5\n1,6\n2,7\n")
     os.utime(path, ns=(1, 1))  # a new modification time, whatever the clock's resolution
     assert list(tables.read(path)["x"]) == [5, 6, 7]
+
+
+def test_a_table_file_reads_numbers_empty_cells_and_text(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_text("time,x,y,label,none\n0,1,,a,\n1,2.5,3,,\n2,0.1,-inf,b,\n")
+    table = tables.read(path)
+    assert table.names == ["time", "x", "y", "label", "none"] and len(table) == 3
+    assert [table.is_numeric(n) for n in table.names] == [True, True, True, False, True]
+    np.testing.assert_array_equal(table["x"], [1.0, 2.5, 0.1])
+    np.testing.assert_array_equal(table["y"], [np.nan, 3.0, -np.inf])
+    assert list(table["label"]) == ["a", None, "b"]
+    assert np.isnan(table["none"]).all()
+
+
+def test_a_parquet_table_reads_as_its_csv(tmp_path):
+    pa = pytest.importorskip("pyarrow")
+    import pyarrow.parquet as pq
+
+    pq.write_table(pa.table({"time": [0.0, 1.0], "x": pa.array([3, None], pa.int64())}),
+                   tmp_path / "t.parquet")
+    (tmp_path / "t.csv").write_text("time,x\n0,3\n1,\n")
+    parquet, csv = tables.read(tmp_path / "t.parquet"), tables.read(tmp_path / "t.csv")
+    assert parquet.names == csv.names
+    for name in csv.names:
+        np.testing.assert_array_equal(parquet[name], csv[name])
