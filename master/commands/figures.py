@@ -107,8 +107,9 @@ def _serve(tasks: int, answers: int, parents: tuple[int, int]) -> int:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         for pipe in parents:
             os.close(pipe)
-        from master.paper import report  # noqa: F401 - loaded while the run goes on
+        from master.paper import report  # loaded while the run goes on
 
+        report.warm_up()
         task = _read(tasks).decode()
         if task:
             try:

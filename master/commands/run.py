@@ -38,16 +38,22 @@ def add_overrides(parser: argparse.ArgumentParser) -> None:
 
 
 def command(args: argparse.Namespace) -> int:
+    if args.no_figures:
+        return _prepared(args, None)
+    # Started first, before even the scenario is read: it loads the report meanwhile.
+    with FigureProcess() as figures:
+        return _prepared(args, figures)
+
+
+def _prepared(args: argparse.Namespace, figures: FigureProcess | None) -> int:
+    """Read the scenario, check where its results go, and run it."""
     from master.cosim import results
 
     loaded = master.load_scenario(args.scenario, args.overrides)
     out_dir = args.out if args.out is not None else Path("results") / args.scenario.stem
     output = results.target(out_dir, loaded.output or f"{args.scenario.stem}.csv")
     results.check_writable(output)
-    if args.no_figures or not covers(loaded):
-        return _run(args, loaded, output, None)
-    with FigureProcess() as figures:   # started before the run: it loads the report meanwhile
-        return _run(args, loaded, output, figures)
+    return _run(args, loaded, output, figures if covers(loaded) else None)
 
 
 def _run(args: argparse.Namespace, loaded: Scenario, output: Path,
