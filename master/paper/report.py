@@ -40,7 +40,7 @@ matplotlib.rcParams["axes.titley"] = 1.0
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
+from matplotlib.ticker import MaxNLocator, NullLocator  # noqa: E402
 
 from master.cosim import results  # noqa: E402
 from master.errors import EXIT_OK, ExocosimError, UsageError  # noqa: E402
@@ -251,6 +251,7 @@ def figure_pca(synergies: Synergies, path: Path) -> Path:
                       label="RMS reconstruction error")
     error_ax.set_ylabel("RMS reconstruction error [deg]", color="C3")
     error_ax.set_ylim(bottom=1e-4)   # smaller errors are rounding: below the plot
+    error_ax.yaxis.set_minor_locator(NullLocator())   # the decades suffice; minor ticks cost time
     handles, labels = ax.get_legend_handles_labels()
     more_handles, more_labels = error_ax.get_legend_handles_labels()
     ax.legend(handles + more_handles, labels + more_labels, loc="upper center",
@@ -335,32 +336,34 @@ def static_optima(cases: dict[tuple[bool, bool], Run]) -> dict[tuple[bool, bool]
 
 
 def figure_static_optimum(tables: dict[tuple[bool, bool], pd.DataFrame], path: Path) -> Path:
-    """Beside Fig. 10: per muscle, the controller's ξ and the static optimum's, and their correlation
-    over time, one row of panels per run."""
+    """Beside Fig. 10: per muscle, the controller's ξ and the static optimum's, and below them the
+    correlation of their activations over time, one pair of panels per run."""
     keys = [key for key in EFFORT_CASES if key in tables]
-    fig, axes = plt.subplots(len(keys), 2, figsize=(20, 4.2 * len(keys)), squeeze=False,
-                             gridspec_kw={"width_ratios": [3, 1.2]})
-    for row, key in zip(axes, keys):
+    pair, names = 4.6, 1.5   # inches: a pair of panels, and the rotated muscle names below it
+    height = len(keys) * (pair + names) + 0.6
+    fig = plt.figure(figsize=(16, height))
+    places = fig.add_gridspec(len(keys), 1, left=0.05, right=0.99, top=1 - 0.75 / height,
+                              bottom=names / height, hspace=names / pair)
+    for place, key in zip(places, keys):
         table, (label, colour) = tables[key], EFFORT_CASES[key]
+        effort, correlation = place.subgridspec(2, 1, height_ratios=[2, 1], hspace=0.06).subplots()
         x = np.arange(len(table))
-        row[0].bar(x - 0.2, table["xi_controller"], 0.4, color=colour,
+        effort.bar(x - 0.2, table["xi_controller"], 0.4, color=colour,
                    label=f"controller: total {table['xi_controller'].sum():.1f} s")
-        row[0].bar(x + 0.2, table["xi_static"], 0.4, color="0.5",
+        effort.bar(x + 0.2, table["xi_static"], 0.4, color="0.5",
                    label=f"static optimum: total {table['xi_static'].sum():.1f} s")
-        row[0].set_xticks(x, table["muscle"], rotation=70, ha="right", fontsize=7)
-        row[0].set(ylabel="ξ = ∫ u dt [s]", title=label, xlim=(-0.6, len(table) - 0.4))
-        row[0].legend(fontsize=8)
-        row[0].grid(True, axis="y", alpha=0.3)
-        row[1].barh(x, table["correlation"].fillna(0.0), color=colour)
-        row[1].set_yticks(x, table["muscle"], fontsize=6)
-        row[1].invert_yaxis()
-        row[1].set(xlim=(-1, 1), xlabel="correlation of u over time", title="controller vs static optimum")
-        row[1].grid(True, axis="x", alpha=0.3)
-    height = 4.2 * len(keys)  # inches: the rotated muscle names need about 1 inch below each row
+        effort.set_xticks(x, [])   # the names are under the correlation below, bar for bar
+        effort.set(ylabel="ξ = ∫ u dt [s]", title=label, xlim=(-0.6, len(table) - 0.4))
+        effort.legend(fontsize=8)
+        effort.grid(True, axis="y", alpha=0.3)
+        correlation.bar(x, table["correlation"].fillna(0.0), 0.6, color=colour)
+        correlation.axhline(0.0, color="0.3", linewidth=0.6)
+        correlation.set_xticks(x, table["muscle"], rotation=70, ha="right", fontsize=8)
+        correlation.set(ylabel="correlation of u", ylim=(-1, 1), xlim=(-0.6, len(table) - 0.4))
+        correlation.grid(True, axis="y", alpha=0.3)
     fig.suptitle("Muscle effort of the controller against the static optimum of the same motion "
-                 "(min Σu², same model)", y=1 - 0.15 / height, va="top")
-    fig.subplots_adjust(left=0.04, right=0.99, top=1 - 0.8 / height, bottom=1.0 / height,
-                        hspace=1.1 / 4.2 * 2, wspace=0.12)
+                 "(min Σu², same model), and the correlation of their activations over time",
+                 y=1 - 0.15 / height, va="top")
     return _save(fig, path)
 
 
@@ -643,9 +646,9 @@ def figure_rhythm(run: Run, path: Path) -> Path:
     model = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
     _, demo = analysis.table(analysis.demonstration_file(run), "q_demo")
     rhythm = ShoulderRhythm(model, demo[0])
-    humerus = np.array([rhythm.angles(q)[1] for q in demo])
+    girdle, humerus = rhythm.angles_along(demo)
     predicted = rhythm.home_girdle[3] + (humerus - rhythm.home_humerus) @ SLOPES[3]
-    H_demo, S_demo = upward_rotation(model, demo, demo[0])
+    H_demo, S_demo = humerus[:, 1], girdle[:, 3]   # as upward_rotation gives them
     H_run, S_run = upward_rotation(model, run.vector("human.q_H"), demo[0])
     fig, ax = plt.subplots(figsize=(6.5, 5))
     fig.subplots_adjust(left=0.12, right=0.97, top=0.93, bottom=0.11)
@@ -661,6 +664,20 @@ def figure_rhythm(run: Run, path: Path) -> Path:
 
 
 # ---- the whole report -------------------------------------------------------------------------------
+
+def warm_up() -> None:
+    """Load what every figure needs before any is drawn: the modules the figures load when they
+    need them, and matplotlib's font and renderer. A process that then makes the figures side by
+    side (``exocosim run``'s, while its run goes on) gives each figure's process all of them."""
+    import mujoco  # noqa: F401 - the scapulohumeral rhythm's kinematics
+
+    from master.paper import shoulder_rhythm, static_optimization  # noqa: F401
+
+    fig, ax = plt.subplots(figsize=(1, 1), dpi=DPI)
+    ax.set_title("warm-up")
+    fig.canvas.draw()
+    plt.close(fig)
+
 
 def report(paths: list[Path], out_dir: Path, joint_span: float = JOINT_SPAN) -> list[Path]:
     """Write every figure the given results allow, and the summary, into ``out_dir``; the joint

@@ -83,6 +83,11 @@ class ShoulderRhythm:
         mujoco.mj_kinematics(self.model, self.data)
         return self.angles_of(self.data)
 
+    def angles_along(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(G, H) of each posture of q (N x nq): girdle angles N x 5, humerus angles N x 2."""
+        pairs = [self.angles(row) for row in np.atleast_2d(q)]
+        return np.array([g for g, _ in pairs]), np.array([h for _, h in pairs])
+
     def deviation(self, q: np.ndarray) -> np.ndarray:
         """G(q) - G(home) - S (H(q) - H(home)) [rad]: how far the girdle is from the rhythm."""
         girdle, humerus = self.angles(q)
@@ -103,6 +108,5 @@ def upward_rotation(model: mujoco.MjModel, q: np.ndarray, q_home: np.ndarray
                     ) -> tuple[np.ndarray, np.ndarray]:
     """Thoracohumeral elevation H_z and the scapula's upward rotation S_z [rad] of each posture of
     q (N, nq), for reporting the rhythm a motion follows."""
-    rhythm = ShoulderRhythm(model, q_home)
-    pairs = [rhythm.angles(row) for row in np.atleast_2d(q)]
-    return np.array([h[1] for _, h in pairs]), np.array([g[3] for g, _ in pairs])
+    girdle, humerus = ShoulderRhythm(model, q_home).angles_along(q)
+    return humerus[:, 1], girdle[:, 3]
