@@ -97,8 +97,9 @@ def _read(path: Path, mtime_ns: int, size: int) -> TableFile:
         table = pq.read_table(path)
     else:
         import pyarrow.csv
-        table = pyarrow.csv.read_csv(
-            path, convert_options=pyarrow.csv.ConvertOptions(strings_can_be_null=True))
+        table = pyarrow.csv.read_csv(   # in this thread: a table is small, and a fork keeps no threads
+            path, read_options=pyarrow.csv.ReadOptions(use_threads=False),
+            convert_options=pyarrow.csv.ConvertOptions(strings_can_be_null=True))
     columns = {}
     for name, column in zip(table.column_names, table.columns):
         kind = column.type

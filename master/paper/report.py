@@ -22,15 +22,7 @@ from __future__ import annotations
 
 import argparse
 import functools
-import gc
-import json
-import os
-import signal
-import sys
-import traceback
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import matplotlib
 
@@ -42,12 +34,13 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.ticker import MaxNLocator, NullLocator  # noqa: E402
 
-from master.cosim import results  # noqa: E402
-from master.errors import EXIT_OK, ExocosimError, UsageError  # noqa: E402
+from master.cosim import results, tables  # noqa: E402
+from master.errors import EXIT_OK, UsageError  # noqa: E402
 from master.fmu import build, declaration  # noqa: E402
 from master.paper import analysis  # noqa: E402
 from master.paper.analysis import AnalysisError, Run  # noqa: E402
 from master.paper.demonstration import DEFAULT_MODEL, SYNERGY_FILE  # noqa: E402
+from master.paper.side_by_side import SideBySide  # noqa: E402
 from master.paper.synergies import Synergies  # noqa: E402
 
 PAPER_K_T = 5000.0                  # N/m, the paper's translational coupling stiffness (Fig. 6)
@@ -117,91 +110,6 @@ def _save(fig, path: Path) -> Path:
     fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": 1})   # fast; files a third larger
     plt.close(fig)
     return path
-
-
-class FigureError(ExocosimError):
-    """Figures that could not be made; the message says why."""
-
-
-class _SideBySide:
-    """Figures made side by side: where the system can fork, each in a child process of its own
-    (its data, its panels and its drawing), so that they share the cores; elsewhere one after the
-    other. Each ``make`` returns the file or files it wrote."""
-
-    def __init__(self) -> None:
-        self._children: list[tuple[int, int]] = []   # (process, its answer pipe)
-        self._made: list[Path] = []
-
-    def start(self, make: Callable[..., Path | list[Path]], *args: Any) -> None:
-        """Begin ``make(*args)``."""
-        if not hasattr(os, "fork"):
-            self._made += _files(make(*args))
-            return
-        reader, writer = os.pipe()   # the child's answer: the files it wrote, or why not
-        # The child's garbage collections then skip every object made so far (its pages stay shared).
-        gc.freeze()
-        pid = os.fork()
-        if pid == 0:   # the child: it never returns into the report
-            try:
-                _answer(make, args, writer, reader)
-            finally:
-                os._exit(0)
-        os.close(writer)
-        self._children.append((pid, reader))
-
-    def wait(self) -> list[Path]:
-        """Wait for every figure begun; the files written, or a FigureError saying what failed."""
-        failed = []
-        try:
-            while self._children:
-                pid, reader = self._children[0]
-                self._children[0] = (pid, None)   # the pipe is closed once read
-                with os.fdopen(reader, "rb") as pipe:
-                    answer = json.loads(pipe.read() or '{"error": "ended without an answer"}')
-                os.waitpid(pid, 0)
-                self._children.pop(0)
-                if "error" in answer:
-                    failed.append(answer["error"])
-                else:
-                    self._made += [Path(p) for p in answer["written"]]
-        except BaseException:
-            self.end()
-            raise
-        if failed:
-            raise FigureError("; ".join(failed))
-        return self._made
-
-    def end(self) -> None:
-        """End the figures still at work (the report failed or was interrupted); a further Ctrl-C
-        or SIGTERM waits until every child is gone."""
-        with results.signals_deferred():
-            for pid, reader in self._children:
-                if reader is not None:
-                    os.close(reader)
-                os.kill(pid, signal.SIGTERM)
-                os.waitpid(pid, 0)
-            self._children.clear()
-
-
-def _files(made: Path | list[Path]) -> list[Path]:
-    return made if isinstance(made, list) else [made]
-
-
-def _answer(make: Callable[..., Path | list[Path]], args: tuple, answers: int, unused: int) -> None:
-    """In the child: make the figure and answer with its files or why not; ``unused`` is the
-    pipe's other end."""
-    try:
-        os.close(unused)
-        answer = {"written": [str(p) for p in _files(make(*args))]}
-    except ExocosimError as error:   # a result that lacks what the figure needs
-        answer = {"error": str(error)}
-    except KeyboardInterrupt:   # Ctrl-C or SIGTERM: the command says so, in one line
-        answer = {"error": "interrupted"}
-    except BaseException:  # noqa: BLE001 - the child reports and exits, whatever happened
-        traceback.print_exc()
-        sys.stderr.flush()
-        answer = {"error": "failed (see the error above)"}
-    os.write(answers, json.dumps(answer).encode())
 
 
 # ---- figures ----------------------------------------------------------------------------------------
@@ -352,7 +260,7 @@ def figure_static_optimum(tables: dict[tuple[bool, bool], pd.DataFrame], path: P
                    label=f"controller: total {table['xi_controller'].sum():.1f} s")
         effort.bar(x + 0.2, table["xi_static"], 0.4, color="0.5",
                    label=f"static optimum: total {table['xi_static'].sum():.1f} s")
-        effort.set_xticks(x, [])   # the names are under the correlation below, bar for bar
+        effort.set_xticks([])   # the names are under the correlation below, bar for bar
         effort.set(ylabel="ξ = ∫ u dt [s]", title=label, xlim=(-0.6, len(table) - 0.4))
         effort.legend(fontsize=8)
         effort.grid(True, axis="y", alpha=0.3)
@@ -673,6 +581,7 @@ def warm_up() -> None:
 
     from master.paper import shoulder_rhythm, static_optimization  # noqa: F401
 
+    _human()
     fig, ax = plt.subplots(figsize=(1, 1), dpi=DPI)
     ax.set_title("warm-up")
     fig.canvas.draw()
@@ -686,42 +595,55 @@ def report(paths: list[Path], out_dir: Path, joint_span: float = JOINT_SPAN) -> 
     runs = [r for r in loaded if r.result.completed]
     failed = [r for r in loaded if not r.result.completed]
     out_dir.mkdir(parents=True, exist_ok=True)
-    side_by_side = _SideBySide()
-    try:
-        _begin(side_by_side, runs, failed, out_dir, joint_span)
-    except BaseException:
-        side_by_side.end()
-        raise
-    made = side_by_side.wait()
+    side_by_side = SideBySide()
+    _begin(side_by_side, runs, failed, out_dir, joint_span)
+    made = side_by_side.run()
     summary_path = out_dir / "summary.md"
     return sorted(p for p in made if p != summary_path) + [summary_path]
 
 
-def _begin(side_by_side: _SideBySide, runs: list[Run], failed: list[Run], out_dir: Path,
+def _begin(side_by_side: SideBySide, runs: list[Run], failed: list[Run], out_dir: Path,
            joint_span: float) -> None:
-    """Begin every figure the runs allow, and the summary."""
-    sweep = [r for r in runs if r.is_stiffness_run]
-    if sweep:
-        side_by_side.start(figure_stiffness, sweep, out_dir / "fig06_coupling_stiffness.png")
-        side_by_side.start(figure_stiffness_paper, sweep, out_dir / "fig06_paper_y.png")
+    """Give every figure the runs allow, and the summary, the longest first."""
     main = main_run(runs)
     synergies = Synergies.load(main.table_file("human.q_Ld").parent / SYNERGY_FILE) if main else None
     cases = effort_cases(runs)
-    # The longest first: the static optimum, which its figure and the summary both need.
-    side_by_side.start(static_optimum_and_summary, runs, failed, synergies, cases, out_dir)
+    _read_tables(runs)
+    # The static optimum, which its figure and the summary both need.
+    side_by_side.add(static_optimum_and_summary, runs, failed, synergies, cases, out_dir)
     if main:
         controllers = {"latent": main}
         joint = pick(runs, "joint", main.exoskeleton, main.process)
         if joint:
             controllers["joint"] = joint
-        side_by_side.start(functools.partial(figure_joints, span=joint_span), controllers,
-                           synergies.joints, out_dir / "fig11_joint_angles.png")
-        side_by_side.start(figure_pca, synergies, out_dir / "fig08_pca.png")
-        side_by_side.start(figure_latent_tracking, main, synergies.s,
-                           out_dir / "fig09_latent_tracking.png")
-        side_by_side.start(figure_rhythm, main, out_dir / "fig_scapulohumeral_rhythm.png")
+        side_by_side.add(functools.partial(figure_joints, span=joint_span), controllers,
+                         synergies.joints, out_dir / "fig11_joint_angles.png")
     if cases:
-        side_by_side.start(figure_effort, cases, out_dir / "fig10_muscle_effort.png")
+        side_by_side.add(figure_effort, cases, out_dir / "fig10_muscle_effort.png")
+    sweep = [r for r in runs if r.is_stiffness_run]
+    if sweep:
+        side_by_side.add(figure_stiffness, sweep, out_dir / "fig06_coupling_stiffness.png")
+        side_by_side.add(figure_stiffness_paper, sweep, out_dir / "fig06_paper_y.png")
+    if main:
+        side_by_side.add(figure_latent_tracking, main, synergies.s,
+                         out_dir / "fig09_latent_tracking.png")
+        side_by_side.add(figure_rhythm, main, out_dir / "fig_scapulohumeral_rhythm.png")
+        side_by_side.add(figure_pca, synergies, out_dir / "fig08_pca.png")
+
+
+def _read_tables(runs: list[Run]) -> None:
+    """Read the tables that fed the runs and their demonstrations once, before the figures' processes
+    are forked: they then inherit them (master.cosim.tables keeps what it read) rather than each
+    reading its own."""
+    for run in runs:
+        files = [Path(t["file"]) for t in ((run.result.scenario or {}).get("tables") or {}).values()]
+        try:
+            files.append(analysis.demonstration_file(run))
+        except AnalysisError:   # a run without a demonstration: its figures say so
+            pass
+        for path in files:
+            if path.is_file():
+                tables.read(path)
 
 
 def static_optimum_and_summary(runs: list[Run], failed: list[Run], synergies: Synergies | None,

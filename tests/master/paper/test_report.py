@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 
 from master.paper import report
+from master.paper.side_by_side import TaskError
 from tests.master.paper.synthetic_results import drilling_run, stiffness_run
 
 FIGURES = ["fig06_coupling_stiffness.png", "fig06_paper_y.png", "fig08_pca.png",
@@ -101,7 +102,7 @@ def test_a_figure_that_cannot_be_made_names_why_and_the_others_are_made(tmp_path
         raise report.AnalysisError("the synergies lack their variances")
 
     monkeypatch.setattr(report, "figure_pca", lacking)   # the children are forked with it
-    with pytest.raises(report.FigureError, match="^the synergies lack their variances$"):
+    with pytest.raises(TaskError, match="^the synergies lack their variances$"):
         report.report([tmp_path / "exo.csv"], tmp_path / "out")
     assert (tmp_path / "out" / "fig11_joint_angles.png").stat().st_size > 0
     assert (tmp_path / "out" / "summary.md").stat().st_size > 0
