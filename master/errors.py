@@ -52,6 +52,11 @@ def check_interrupt() -> None:
         raise KeyboardInterrupt
 
 
+def interrupt_requested() -> bool:
+    """Whether an interruption was asked for and not yet handled."""
+    return _interrupted
+
+
 def interrupt_handled() -> None:
     """The interruption has stopped what it was meant to stop."""
     global _interrupted

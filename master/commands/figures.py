@@ -12,12 +12,12 @@ from __future__ import annotations
 import json
 import os
 import signal
-import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from master import forking
 from master.cosim import results
-from master.errors import EXIT_INTERRUPTED, EXIT_OK, ExocosimError
+from master.errors import EXIT_OK, ExocosimError
 from master.paper import topology
 
 if TYPE_CHECKING:
@@ -37,17 +37,9 @@ class FigureProcess:
         self._pid: int | None = None
         if not hasattr(os, "fork"):
             return
-        for stream in (sys.stdout, sys.stderr):   # nothing buffered is written twice
-            stream.flush()
         task_reader, self._task = os.pipe()      # to the child: the result file
         self._answer, answer_writer = os.pipe()   # from the child: what it wrote, or why not
-        self._pid = os.fork()
-        if self._pid == 0:   # the child: it never returns into the run
-            code = EXIT_INTERRUPTED
-            try:
-                code = _serve(task_reader, answer_writer, (self._task, self._answer))
-            finally:
-                os._exit(code)
+        self._pid = forking.fork(lambda: _serve(task_reader, answer_writer, (self._task, self._answer)))
         os.close(task_reader)
         os.close(answer_writer)
 
@@ -55,6 +47,10 @@ class FigureProcess:
         return self
 
     def __exit__(self, kind, error, trace) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """End the process without figures (none are wanted, or the run failed)."""
         if self._pid is None:
             return
         with results.signals_deferred():   # a further Ctrl-C waits until the child is gone
@@ -63,6 +59,7 @@ class FigureProcess:
                     os.close(pipe)
             os.kill(self._pid, signal.SIGTERM)   # no figures for this run: it need not finish
             os.waitpid(self._pid, 0)
+        self._pid = self._task = self._answer = None
 
     def make(self, result_file: Path) -> list[Path]:
         """The figures and summary of the run in ``result_file``, written beside it; an
@@ -101,22 +98,20 @@ def _report(result_file: Path) -> list[Path]:
 
 def _serve(tasks: int, answers: int, parents: tuple[int, int]) -> int:
     """In the child: load the report, wait for the result file (none: the run failed), make the
-    figures and answer; ``parents`` are the pipes' other ends. Returns the child's exit code."""
-    try:
-        # Ctrl-C reaches the run, which then ends this process: one signal, one way out.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        for pipe in parents:
-            os.close(pipe)
-        from master.paper import report  # loaded while the run goes on
+    figures and answer; ``parents`` are the pipes' other ends. Returns the child's exit code (the
+    run's SIGTERM, which ends it while it loads or draws, exits through master.forking)."""
+    # Ctrl-C reaches the run, which then ends this process: one signal, one way out.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for pipe in parents:
+        os.close(pipe)
+    from master.paper import report  # loaded while the run goes on
 
-        report.warm_up()
-        task = _read(tasks).decode()
-        if task:
-            try:
-                answer = {"written": [str(p) for p in _report(Path(task))]}
-            except Exception as error:  # noqa: BLE001 - the run's figures are a by-product
-                answer = {"error": str(error)}
-            os.write(answers, json.dumps(answer).encode())
-    except BaseException:  # noqa: BLE001 - ended by the run (SIGTERM) while loading or drawing
-        return EXIT_INTERRUPTED
+    report.warm_up()
+    task = _read(tasks).decode()
+    if task:
+        try:
+            answer = {"written": [str(p) for p in _report(Path(task))]}
+        except Exception as error:  # noqa: BLE001 - the run's figures are a by-product
+            answer = {"error": str(error)}
+        os.write(answers, json.dumps(answer).encode())
     return EXIT_OK

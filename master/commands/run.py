@@ -53,7 +53,10 @@ def _prepared(args: argparse.Namespace, figures: FigureProcess | None) -> int:
     out_dir = args.out if args.out is not None else Path("results") / args.scenario.stem
     output = results.target(out_dir, loaded.output or f"{args.scenario.stem}.csv")
     results.check_writable(output)
-    return _run(args, loaded, output, figures if covers(loaded) else None)
+    if figures and not covers(loaded):
+        figures.close()   # a run of another system: no figures
+        figures = None
+    return _run(args, loaded, output, figures)
 
 
 def _run(args: argparse.Namespace, loaded: Scenario, output: Path,

@@ -19,8 +19,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from master import forking
 from master.cosim import results
-from master.errors import ExocosimError
+from master.errors import EXIT_INTERRUPTED, EXIT_OK, ExocosimError
 
 Task = tuple[Callable[..., Path | list[Path]], tuple]
 MAX_TASKS = 255   # each task's number is one byte of the shared list
@@ -67,8 +68,6 @@ class SideBySide:
         os.close(tasks_writer)   # a process that finds the list empty is done
         # The processes' garbage collections then skip every object made so far (its pages stay shared).
         gc.freeze()
-        for stream in (sys.stdout, sys.stderr):   # nothing buffered is written twice
-            stream.flush()
         try:
             for _ in range(min(self._workers, len(self._tasks))):
                 self._fork(tasks_reader)
@@ -85,13 +84,7 @@ class SideBySide:
 
     def _fork(self, tasks: int) -> None:
         reader, writer = os.pipe()   # the process's answers: one JSON line per task
-        pid = os.fork()
-        if pid == 0:   # the child: it never returns into the caller
-            try:
-                os.close(reader)
-                _work(self._tasks, tasks, writer)
-            finally:
-                os._exit(0)
+        pid = forking.fork(lambda: _work(self._tasks, tasks, writer, reader))
         os.close(writer)
         self._children.append((pid, reader))
 
@@ -123,9 +116,11 @@ def _cores() -> int:
     return os.cpu_count() or 1
 
 
-def _work(tasks: list[Task], shared: int, answers: int) -> None:
+def _work(tasks: list[Task], shared: int, answers: int, unused: int) -> int:
     """In a child: take the next task's number from the shared list until it is empty, make it
-    and answer (a pipe's read is whole, so each number reaches one process)."""
+    and answer (a pipe's read is whole, so each number reaches one process); ``unused`` is the
+    answer pipe's other end. Returns the exit code."""
+    os.close(unused)
     while task := os.read(shared, 1):
         index = task[0]
         try:
@@ -138,7 +133,8 @@ def _work(tasks: list[Task], shared: int, answers: int) -> None:
             answer = {"error": "failed (see the error above)"}
         os.write(answers, (json.dumps({"task": index, **answer}) + "\n").encode())
         if answer.get("error") == "interrupted":
-            return
+            return EXIT_INTERRUPTED
+    return EXIT_OK
 
 
 def _answer(make: Callable[..., Path | list[Path]], args: tuple) -> dict:
