@@ -79,8 +79,8 @@ class SideBySide:
             raise
         finally:
             os.close(tasks_reader)
-        return [answers.get(i, {"error": "a figure's process ended without an answer"})
-                for i in range(len(self._tasks))]
+        return [answers.get(i, {"error": f"{_name(make)}: its process ended without an answer"})
+                for i, (make, _) in enumerate(self._tasks)]
 
     def _fork(self, tasks: int) -> None:
         reader, writer = os.pipe()   # the process's answers: one JSON line per task
@@ -108,6 +108,11 @@ class SideBySide:
                 os.kill(pid, signal.SIGTERM)
                 os.waitpid(pid, 0)
             self._children.clear()
+
+
+def _name(make: Callable) -> str:
+    """A task's name for a message: its function's (a partial's function's)."""
+    return getattr(make, "__name__", None) or getattr(getattr(make, "func", None), "__name__", "a task")
 
 
 def _cores() -> int:

@@ -98,3 +98,13 @@ def test_an_interrupted_caller_ends_the_processes_at_once(tmp_path):
         signal.signal(signal.SIGALRM, previous)
     assert time.monotonic() - start < 10
     assert not tasks._children and not list(tmp_path.glob("s*.txt"))
+
+
+def test_a_process_that_dies_is_named_by_its_task(tmp_path):
+    def dies(path: Path) -> Path:
+        os._exit(3)
+
+    tasks = SideBySide(1)
+    tasks.add(dies, tmp_path / "d.txt")
+    with pytest.raises(TaskError, match="^dies: its process ended without an answer$"):
+        tasks.run()
