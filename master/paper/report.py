@@ -195,7 +195,11 @@ def figure_latent_tracking(run: Run, s: int, path: Path) -> Path:
                 ax.plot(run.time, component, color=color, linestyle="-:--"[a],
                         label=f"{'force' if name == 'F' else 'moment'} {name}_{axis} [{unit}]")
     ax.set(xlabel="time [s]", ylabel="process wrench [N, N m]")
-    ax.legend(fontsize=8, loc="lower right")
+    if ax.get_lines():
+        ax.legend(fontsize=8, loc="lower right")
+    else:   # e.g. a run that ends before the drill reaches the wall
+        ax.text(0.5, 0.5, "no process wrench in this run", transform=ax.transAxes, ha="center",
+                va="center", color="0.4")
     ax.grid(True, alpha=0.3)
     return _save(fig, path)
 

@@ -106,3 +106,13 @@ def test_a_figure_that_cannot_be_made_names_why_and_the_others_are_made(tmp_path
         report.report([tmp_path / "exo.csv"], tmp_path / "out")
     assert (tmp_path / "out" / "fig11_joint_angles.png").stat().st_size > 0
     assert (tmp_path / "out" / "summary.md").stat().st_size > 0
+
+
+def test_fig9_of_a_run_without_a_process_wrench_says_so_without_a_warning(tmp_path):
+    import warnings
+
+    run = drilling_run(tmp_path, "no_process", process=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")   # matplotlib warns of an empty legend
+        path = report.figure_latent_tracking(run, 2, tmp_path / "fig09.png")
+    assert matplotlib.image.imread(path).shape[0] > 300
