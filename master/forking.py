@@ -1,5 +1,6 @@
 """A forked child process that runs one function and exits: it never returns into the code that
-forked it, whatever ends it (an error, Ctrl-C, SIGTERM from its parent)."""
+forked it, whatever ends it (an error, Ctrl-C, SIGTERM from its parent); and the end of such
+children."""
 
 from __future__ import annotations
 
@@ -42,3 +43,20 @@ def fork(work: Callable[[], int]) -> int:
             os._exit(code)
     signal.pthread_sigmask(signal.SIG_SETMASK, previous)
     return pid
+
+
+def end(pids: list[int], pipes: list[int | None] = ()) -> None:
+    """End children forked by :func:`fork` and wait until each is gone: close ``pipes`` (this
+    process's ends of theirs, so that a child waiting on one sees it closed), then SIGTERM. Ctrl-C
+    and SIGTERM to this process are held back meanwhile, so that none is left running."""
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
+    try:
+        for pipe in pipes:
+            if pipe is not None:
+                os.close(pipe)
+        for pid in pids:
+            os.kill(pid, signal.SIGTERM)
+        for pid in pids:
+            os.waitpid(pid, 0)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)

@@ -16,7 +16,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from master import forking
-from master.cosim import results
 from master.errors import EXIT_OK, ExocosimError
 from master.paper import topology
 
@@ -53,12 +52,7 @@ class FigureProcess:
         """End the process without figures (none are wanted, or the run failed)."""
         if self._pid is None:
             return
-        with results.signals_deferred():   # a further Ctrl-C waits until the child is gone
-            for pipe in (self._task, self._answer):
-                if pipe is not None:
-                    os.close(pipe)
-            os.kill(self._pid, signal.SIGTERM)   # no figures for this run: it need not finish
-            os.waitpid(self._pid, 0)
+        forking.end([self._pid], [self._task, self._answer])   # no figures: it need not finish
         self._pid = self._task = self._answer = None
 
     def make(self, result_file: Path) -> list[Path]:

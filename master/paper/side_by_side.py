@@ -12,7 +12,6 @@ from __future__ import annotations
 import gc
 import json
 import os
-import signal
 import sys
 import traceback
 from collections.abc import Callable
@@ -20,7 +19,6 @@ from pathlib import Path
 from typing import Any
 
 from master import forking
-from master.cosim import results
 from master.errors import EXIT_INTERRUPTED, EXIT_OK, ExocosimError
 
 Task = tuple[Callable[..., Path | list[Path]], tuple]
@@ -101,13 +99,8 @@ class SideBySide:
     def end(self) -> None:
         """End the processes still at work (the caller failed or was interrupted); a further
         Ctrl-C or SIGTERM waits until every one is gone."""
-        with results.signals_deferred():
-            for pid, reader in self._children:
-                if reader is not None:
-                    os.close(reader)
-                os.kill(pid, signal.SIGTERM)
-                os.waitpid(pid, 0)
-            self._children.clear()
+        forking.end([pid for pid, _ in self._children], [reader for _, reader in self._children])
+        self._children.clear()
 
 
 def _name(make: Callable) -> str:

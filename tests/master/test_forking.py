@@ -52,3 +52,23 @@ def test_a_sigterm_at_the_instant_of_the_fork_ends_the_child_inside_its_work(tmp
         signal.signal(signal.SIGTERM, previous)
     assert exit_code(pid) == errors.EXIT_INTERRUPTED   # ended by the signal, not by its work
     assert not escaped.exists()
+
+
+def test_end_closes_the_pipes_a_child_waits_on_before_it_waits_for_the_child():
+    reader, writer = os.pipe()
+
+    def waits() -> int:
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)   # only the closed pipe can end it
+        os.close(writer)
+        os.read(reader, 1)   # b"" once the parent's end is closed
+        return 5
+
+    pid = forking.fork(waits)
+    os.close(reader)
+    forking.end([pid], [writer])   # returns: the child saw its pipe closed and ended
+    try:
+        os.kill(pid, 0)
+        alive = True
+    except ProcessLookupError:
+        alive = False
+    assert not alive
