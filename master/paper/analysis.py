@@ -52,9 +52,13 @@ class Run:
     def parameter(self, fmu: str, name: str, default=None):
         return ((self.result.scenario or {}).get("parameters") or {}).get(fmu, {}).get(name, default)
 
+    def tables(self) -> list[dict]:
+        """The run's table inputs as its scenario states them (``file``, ``connect``)."""
+        return list(((self.result.scenario or {}).get("tables") or {}).values())
+
     def table_file(self, target: str) -> Path:
         """The table file that fed the input ``target`` (``fmu.variable``)."""
-        for table in ((self.result.scenario or {}).get("tables") or {}).values():
+        for table in self.tables():
             if target in table.get("connect", {}).values():
                 return Path(table["file"])
         raise AnalysisError(f"{self.name}: no table feeds {target}")

@@ -233,7 +233,7 @@ def static_optima(cases: dict[tuple[bool, bool], Run]) -> dict[tuple[bool, bool]
     (master.paper.static_optimization.effort_table), with the reserves it needed as ``reserves``."""
     from master.paper import static_optimization
 
-    tables = {}
+    optima = {}
     for key, run in cases.items():
         if not all(f"{name}[1]" in run.frame for name in ("human.q_H", "human.qd_H", "human.u")):
             continue
@@ -243,21 +243,21 @@ def static_optima(cases: dict[tuple[bool, bool], Run]) -> dict[tuple[bool, bool]
             continue
         table = static_optimization.effort_table(optimum, run.result)
         table.attrs["reserves"] = optimum.reserves_needed()
-        tables[key] = table
-    return tables
+        optima[key] = table
+    return optima
 
 
-def figure_static_optimum(tables: dict[tuple[bool, bool], pd.DataFrame], path: Path) -> Path:
+def figure_static_optimum(optima: dict[tuple[bool, bool], pd.DataFrame], path: Path) -> Path:
     """Beside Fig. 10: per muscle, the controller's ξ and the static optimum's, and below them the
     correlation of their activations over time, one pair of panels per run."""
-    keys = [key for key in EFFORT_CASES if key in tables]
+    keys = [key for key in EFFORT_CASES if key in optima]
     pair, names = 4.6, 1.5   # inches: a pair of panels, and the rotated muscle names below it
     height = len(keys) * (pair + names) + 0.6
     fig = plt.figure(figsize=(16, height))
     places = fig.add_gridspec(len(keys), 1, left=0.05, right=0.99, top=1 - 0.75 / height,
                               bottom=names / height, hspace=names / pair)
     for place, key in zip(places, keys):
-        table, (label, colour) = tables[key], EFFORT_CASES[key]
+        table, (label, colour) = optima[key], EFFORT_CASES[key]
         effort, correlation = place.subgridspec(2, 1, height_ratios=[2, 1], hspace=0.06).subplots()
         x = np.arange(len(table))
         effort.bar(x - 0.2, table["xi_controller"], 0.4, color=colour,
@@ -640,7 +640,7 @@ def _read_tables(runs: list[Run]) -> None:
     are forked: they then inherit them (master.cosim.tables keeps what it read) rather than each
     reading its own."""
     for run in runs:
-        files = [Path(t["file"]) for t in ((run.result.scenario or {}).get("tables") or {}).values()]
+        files = [Path(table["file"]) for table in run.tables()]
         try:
             files.append(analysis.demonstration_file(run))
         except AnalysisError:   # a run without a demonstration: its figures say so

@@ -111,15 +111,15 @@ def study(out_dir: Path, scenarios_dir: Path = SCENARIOS,
     stiffness_file = scenarios_dir / STIFFNESS_STUDY
     runs = [(scenarios_dir / name, list(overrides)) for name in DRILLING_STUDIES]
     runs += [(stiffness_file, stiffness_overrides(stiffness_file, f)) for f in factors]
-    for path, overrides in runs:
-        loaded = scenario.load(path, overrides)
+    for path, changes in runs:
+        loaded = scenario.load(path, changes)
         results.check_writable(results.target(out_dir, loaded.output or f"{path.stem}.csv"))
     written, completed = [], True
     with results.FolderLock(out_dir):
-        for index, (path, overrides) in enumerate(runs):
+        for index, (path, changes) in enumerate(runs):
             if index == len(DRILLING_STUDIES):
                 write_hand_motion(stiffness_file)
-            file, ok = run_scenario(path, out_dir, overrides)
+            file, ok = run_scenario(path, out_dir, changes)
             written.append(file)
             completed &= ok
         for path in report.report(written, out_dir):
