@@ -137,8 +137,8 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
     controller = algorithms.StepController(s.algorithm.adaptive) if s.algorithm.adaptive else None
     grid = time_grid(s)
     clock = kernels.Clock(0, s.start, s.start + grid.interval)
-    advance = functools.partial(kernels.library().clock_advance, ctypes.addressof(grid),
-                                ctypes.addressof(clock))
+    lib = kernels.library()
+    advance = functools.partial(lib.clock_advance, ctypes.addressof(grid), ctypes.addressof(clock))
     adapts, rolls_back = controller is not None, schedule is None
     counters, bonds = ctypes.addressof(stats.counters), network.bond_power
     t, h = s.start, s.step
@@ -146,7 +146,7 @@ def run(system: System, network: Network, recorder: Recorder, stats: Statistics,
     last_report = time.perf_counter()
     retry = _Retry(network, s.algorithm.adaptive)
     while (clock.k < grid.steps) if not adapts else (t < s.stop):
-        h_k = min(h, s.stop - t)
+        h_k = min(h, s.stop - t) if adapts else lib.grid_step(grid, clock.k)
         retry.save()
         try:
             iterations = stepper.step(network, t, h_k)

@@ -147,6 +147,7 @@ _SIGNATURES = {  # name: (argument types, return type)
     "bonds_power": ([_P, _I, _P, _P], None),
     "stats_account": ([ctypes.POINTER(Stats), _D, _L, _P, _I, _I], None),
     "grid_make": ([_D, _D, _D, _D], Grid),
+    "grid_step": ([ctypes.POINTER(Grid), _L], _D),
     # by address: the Python executor calls it every step, and converts plain addresses fastest
     "clock_advance": ([_P, _P, _D, _I, _P, _L, _P, _I, _I], _I),
     "row_write": ([_P, _D, _D, _L, _D, _P, _I], _P),

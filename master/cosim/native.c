@@ -344,6 +344,10 @@ static double grid_time(const Grid *g, long k) {
     return grid_clamp(g, g->start + (double)k * g->step);
 }
 
+double grid_step(const Grid *g, long k) {
+    return grid_time(g, k + 1) - grid_time(g, k);
+}
+
 static int grid_records(const Grid *g, double t, double *next_record) {
     if (!(t >= *next_record - grid_tiny(g) || t == g->stop)) return 0;
     if (g->interval > 0.0)
@@ -366,7 +370,7 @@ int native_run(const Loop *loop, State *s, long until) {
     Clock *c = &s->clock;
     while (c->k < until) {
         if (s->rows == loop->row_capacity) return RUN_RECORD_FULL;
-        double h = g->stop - c->t < g->step ? g->stop - c->t : g->step;
+        double h = grid_step(g, c->k);
         int problem = step(loop, s, c->t, h);
         if (problem) return problem;
         /* a schedule takes one pass */

@@ -192,6 +192,10 @@ void stats_account(Stats *s, double h, long iterations, const double *residual, 
  * step). */
 Grid grid_make(double start, double stop, double step, double interval);
 
+/* The step from communication point k to k + 1, as the difference of the two: t_k + h is then
+ * t_{k+1} exactly, in the master and in an FMU that adds them (as FMPy passes it). */
+double grid_step(const Grid *g, long k);
+
 /* The end of a step of h from c->t (both executors, after each step): one more step done, c->t
  * its communication point (t_k; where the step adapts, c->t + h, held at stop past its end), the
  * step accounted in s as stats_account does; returns whether a row is recorded at the new c->t

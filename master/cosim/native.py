@@ -233,8 +233,7 @@ class _Plan:
 
     def step(self, state: kernels.State) -> float:
         """The step that starts at the state's time."""
-        grid = self.loop.grid
-        return min(grid.step, grid.stop - state.clock.t)
+        return kernels.library().grid_step(self.loop.grid, state.clock.k)
 
 
 def run(system: System, network: Network, recorder: Recorder, stats: Statistics,

@@ -29,6 +29,7 @@
     <ScalarVariable name="text" valueReference="17" causality="output" variability="discrete" description="the label and one + per step taken (at most 64)"><String/></ScalarVariable>
     <ScalarVariable name="direction" valueReference="18" causality="output" variability="discrete" description="the mode"><Enumeration declaredType="Direction"/></ScalarVariable>
     <ScalarVariable name="echo" valueReference="19" causality="output" variability="continuous" description="n_in + 10 rising_in + 100 length(text_in) + 1000 direction_in"><Real/></ScalarVariable>
+    <ScalarVariable name="step_end" valueReference="20" causality="output" variability="continuous" description="the end of the last step, currentCommunicationPoint + communicationStepSize as the FMU adds them"><Real/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -40,6 +41,7 @@
       <Unknown index="18"/>
       <Unknown index="19"/>
       <Unknown index="20"/>
+      <Unknown index="21"/>
     </Outputs>
   </ModelStructure>
 </fmiModelDescription>

@@ -9,7 +9,8 @@
  * Signals of every other FMI type: outputs n (steps taken, Integer), rising (mode up, Boolean), text
  * (the label and one '+' per step taken, at most 64 of them: String), direction (the mode,
  * Enumeration); inputs n_in, rising_in, text_in and direction_in, which the Real output
- * echo = n_in + 10 rising_in + 100 length(text_in) + 1000 direction_in shows.
+ * echo = n_in + 10 rising_in + 100 length(text_in) + 1000 direction_in shows; step_end is the end of
+ * its last step as it adds them, currentCommunicationPoint + communicationStepSize.
  * The string fmi2GetString returns for text is overwritten by the FMU's next call (FMI 2.0 allows
  * it: the pointers it returns are valid only until then), so a master that keeps the pointer
  * instead of the string sends junk.
@@ -22,7 +23,7 @@
 
 enum { VR_U, VR_Y, VR_X, VR_RATE, VR_X0, VR_MODE, VR_LABEL, VR_STOP, VR_JUMP, VR_LENGTH,
        VR_MAX_STEP, VR_N_IN, VR_RISING_IN, VR_TEXT_IN, VR_DIRECTION_IN, VR_N, VR_RISING, VR_TEXT,
-       VR_DIRECTION, VR_ECHO };
+       VR_DIRECTION, VR_ECHO, VR_STEP_END };
 enum { MODE_UP = 1, MODE_DOWN = 2 };
 
 typedef struct {
@@ -119,6 +120,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
         case VR_JUMP: v[i] = s->jump; break;
         case VR_MAX_STEP: v[i] = s->max_step; break;
         case VR_ECHO: v[i] = output_echo(s); break;
+        case VR_STEP_END: v[i] = s->time; break;
         default: return fmi2Error;
         }
     }

@@ -256,6 +256,20 @@ def test_a_connection_joins_variables_of_one_type(write_scenario, stair_fmu):
 
 
 @pytest.mark.parametrize("native", [True, False])
+def test_each_step_ends_on_the_next_communication_point(write_scenario, stair_fmu, native):
+    """The step passed is t_{k+1} - t_k, the difference of two communication points (as FMPy
+    passes it), so an FMU's own t_k + h is the master's t_{k+1} to the bit: a Reference FMU's
+    fixed-step solver otherwise takes one internal step more or less where the two differ by a
+    rounding. Steps of 0.1 s are not exact in binary: t_k + 0.1 and start + (k + 1) 0.1 differ."""
+    data = ramp_pair(stair_fmu, stop=3.0, step=0.1, record={"variables": ["b.step_end"]},
+                     algorithm={"name": "gauss_seidel", "native": native})
+    result = simulation.run(bind_file(write_scenario, data))
+    assert result.completed, result.message
+    times, ends = result.frame["time"].to_numpy(), result.frame["b.step_end"].to_numpy()
+    assert (ends[1:] == times[1:]).all(), times[1:][ends[1:] != times[1:]]
+
+
+@pytest.mark.parametrize("native", [True, False])
 def test_integer_and_enumeration_connect_by_their_values(write_scenario, stair_fmu, native):
     """An Enumeration output feeds an Integer input and an Integer output an Enumeration input
     (SSP: both are integers): b.n_in is a's direction (down, 2), so b.echo = n_in + 1000

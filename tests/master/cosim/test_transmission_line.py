@@ -55,8 +55,9 @@ def run(write_scenario, step: float, damping: float = 0.0):
 def test_the_line_returns_the_energy_it_holds_step_by_step(write_scenario, damping):
     """Over every step, what the line delivers to both bodies (power, at the twists of the step's
     end) is what its waves in transit lost, less what its damper dissipated: exactly, as a lossless
-    line."""
-    h = 1e-3
+    line. The step is exact in binary, so every step t_{k+1} - t_k is the same h, as the line's
+    energy assumes."""
+    h = 2.0 ** -10
     frame = run(write_scenario, h, damping).frame
     held = frame["coupling.line_energy"].to_numpy()[1:]  # from the first step on (waves moving)
     delivered = frame["coupling.power"].to_numpy()[2:] * h
