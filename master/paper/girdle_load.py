@@ -20,6 +20,10 @@ tau_scapula the springs' own generalized force at the posture (master/paper/huma
 it from the required torque). The depths and the stretch at which the springs make these forces
 are what the demonstration's inverse kinematics then aims for (master/paper/inverse_kinematics.py,
 ``GirdleTarget``), so that the desired girdle posture is the loaded one.
+
+    python -m master.paper.girdle_load [--demo scenarios/data/drilling_demo.csv]
+
+prints what the springs carry at a demonstration's postures, and at which depths (docs/synergies.md).
 """
 
 from __future__ import annotations
@@ -95,3 +99,36 @@ def contact_depth(plant: HumanPlant, force: np.ndarray) -> np.ndarray:
 def conoid_stretch(plant: HumanPlant, tension: float) -> float:
     """The stretch [m] beyond its rest length at which the conoid ligament pulls with ``tension``."""
     return max(0.0, tension) / plant.conoid_stiffness
+
+
+def describe_demonstration(plant: HumanPlant, q: np.ndarray, qd: np.ndarray) -> str:
+    """The ranges of the forces the plant's springs make at a motion's postures (q, qd: samples x
+    joints), with the depth of each contact force as :func:`contact_depth` gives it."""
+    forces = np.linalg.norm(plant.girdle_forces(q, qd)[:, :3], axis=2)  # TS, AI, conoid
+    depth = 1e3 * np.array([contact_depth(plant, f[:2]) for f in forces])
+    return (f"contact on TS {forces[:, 0].min():.0f}-{forces[:, 0].max():.0f} N at depths "
+            f"{depth[:, 0].min():.1f}-{depth[:, 0].max():.1f} mm, on AI {forces[:, 1].min():.0f}-"
+            f"{forces[:, 1].max():.0f} N at {depth[:, 1].min():.1f}-{depth[:, 1].max():.1f} mm; "
+            f"conoid ligament {forces[:, 2].min():.0f}-{forces[:, 2].max():.0f} N")
+
+
+def main(argv: list[str] | None = None) -> None:
+    import argparse
+    from pathlib import Path
+
+    import pandas as pd
+
+    import master.locations as locations
+
+    parser = argparse.ArgumentParser(description="what the girdle's springs carry along a demonstration")
+    parser.add_argument("--demo", type=Path, default=locations.scenarios() / "data" / "drilling_demo.csv",
+                        help="demonstration table (q_demo[1..12], qd_demo[1..12]; default: the shipped one)")
+    args = parser.parse_args(argv)
+    frame = pd.read_csv(args.demo)
+    q = frame[[c for c in frame.columns if c.startswith("q_demo[")]].to_numpy()
+    qd = frame[[c for c in frame.columns if c.startswith("qd_demo[")]].to_numpy()
+    print(describe_demonstration(HumanPlant(), q, qd))
+
+
+if __name__ == "__main__":
+    main()

@@ -71,3 +71,24 @@ def test_a_loaded_girdle_rests_at_low_effort_where_the_unloaded_one_saturates(pl
     assert u_unloaded.max() > 0.99
     assert u_loaded.max() < 0.5
     assert np.degrees(np.abs(q - unloaded).max()) < 3  # the girdle moves by a degree or two
+
+
+def test_the_shipped_demonstration_makes_the_springs_carry_the_loads_it_was_made_for(capsys):
+    """``python -m master.paper.girdle_load``: the springs' forces at the shipped demonstration's
+    postures (docs/synergies.md) reach the largest loads its static optimum asked for
+    (drilling_synergies.yaml's girdle_load_max) within 10 %."""
+    import re
+
+    import yaml
+
+    import master.locations as locations
+
+    girdle_load.main([])
+    ranges = re.findall(r"(\d+(?:\.\d+)?)-(\d+(?:\.\d+)?)", capsys.readouterr().out)
+    ts_max, _, ai_max, _, conoid_max = (float(high) for _, high in ranges)  # N, mm, N, mm, N
+    fragment = yaml.safe_load((locations.scenarios() / "data" / "drilling_synergies.yaml").read_text())
+    asked = next(v["girdle_load_max"] for v in fragment.values()
+                 if isinstance(v, dict) and "girdle_load_max" in v)
+    assert ts_max == pytest.approx(asked["contact_TS"], rel=0.1)
+    assert ai_max == pytest.approx(asked["contact_AI"], rel=0.1)
+    assert conoid_max == pytest.approx(asked["conoid"], rel=0.1)
