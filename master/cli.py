@@ -93,7 +93,7 @@ def _main(argv: list[str] | None) -> int:
             code = _module("replay").after_run(args)
         return code
     except ExocosimError as error:
-        print(f"{command}: {error}", file=sys.stderr)
+        print(f"{command}: {errors.one_line(str(error))}", file=sys.stderr)
         return error.exit_code
     except KeyboardInterrupt:
         print(f"{command}: interrupted", file=sys.stderr)

@@ -37,6 +37,12 @@ class RunFailure(ExocosimError, RuntimeError):
     exit_code = EXIT_FAILURE
 
 
+def one_line(message: str) -> str:
+    """``message`` as the one line it is printed as: the control characters a user's value may
+    carry into it (a line break, a carriage return, a tab) written as escapes, ``\\r``."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in message)
+
+
 def unreadable(error: BaseException) -> str:
     """Why a file could not be parsed, without quoting any of it: a parser's message often ends
     with the offending line (of any file a scenario names, /etc/passwd as well). Keeps the row and

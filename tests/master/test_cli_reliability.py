@@ -194,6 +194,16 @@ def test_mutated_scenarios_end_in_0_1_or_2_without_a_traceback(write_scenario, c
         one_line(err)
 
 
+def test_a_file_name_with_a_line_break_is_named_in_one_line(write_scenario, tmp_path, capsys):
+    """A value carrying control characters (here a carriage return in ``extends:``) is named with
+    them escaped, so the message stays one line."""
+    data = two_mass(stop=0.01)
+    data["extends"] = "\r0"
+    path = write_scenario(data)
+    assert run(path, tmp_path / "out") == 2
+    assert one_line(capsys.readouterr().err).endswith(f"extends: file not found: {path.parent}/\\r0")
+
+
 # ---- one run per output folder -------------------------------------------------------------------
 
 def test_a_second_run_into_a_locked_folder_exits_2_naming_the_holder(write_scenario, tmp_path,

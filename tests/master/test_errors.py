@@ -1,4 +1,5 @@
-"""A Ctrl-C that lands inside a finalizer is remembered, not printed as "Exception ignored"."""
+"""The errors of exocosim: a message prints as one line; a Ctrl-C that lands inside a finalizer is
+remembered, not printed as "Exception ignored"."""
 
 from __future__ import annotations
 
@@ -57,3 +58,9 @@ def test_any_other_unraisable_error_still_reaches_pythons_hook(capsys, monkeypat
 def _no_interrupt_left_behind():
     yield
     errors.interrupt_handled()
+
+
+def test_a_message_prints_as_one_line_whatever_a_users_value_carries():
+    assert errors.one_line("extends: file not found: /tmp/\r0\nx\ty") == \
+        "extends: file not found: /tmp/\\r0\\nx\\ty"
+    assert errors.one_line("q = 12.5° (ψ)") == "q = 12.5° (ψ)"  # printable text stays as it is
