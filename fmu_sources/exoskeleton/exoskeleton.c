@@ -247,7 +247,7 @@ fmi2Status model_joint_system(Instance *inst, double h, double *A, double *b, do
     applied_forces(inst, x, h, MUJOCO_NO_PORT_LAW, MUJOCO_NO_PORT_LAW, NULL);
     double B[EXO_DOF * EXO_DOF] = {0}, Kv[EXO_DOF] = {0}; /* no forces of its own in B */
     mujoco_implicit_system(&x->mj, h, B, Kv, A, b);
-    mujoco_port_motion(&x->mj, x->handle_site, J, twist);
+    mujoco_port_motion(&x->mj, &x->handle, J, twist);
     return fmi2OK;
 }
 

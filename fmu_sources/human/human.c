@@ -71,6 +71,7 @@ typedef struct {
     int hand_site, hand_body, ts_site, ai_site, conoid_clavicle_site, conoid_scapula_site;
     GhJoint gh;                  /* the glenohumeral joint: distal chain and glenoid frame */
     MujocoPort hand; /* the coupling acts at H_c, integrated implicitly (K_Hc, D_Hc) */
+    double hand_jacobian[6][NQ]; /* H_c's at MuJoCo's current kinematics (the port's) */
     MuscleParameters muscle[NM]; /* as in the model file, before the strength scale */
     ThoraxContact thorax;
     Ligament conoid;
@@ -243,6 +244,7 @@ fmi2Status model_instantiate(Instance *inst) {
         return fmi2Error;
     }
     inst->model = h;
+    h->hand.jacobian = &h->hand_jacobian[0][0];
     if (!mujoco_load(inst, "human.xml", &h->mj) || !check_joints(inst, h->mj.m) ||
         !read_muscles(inst, h) || !find_sites(inst, h))
         return fmi2Error;
@@ -306,12 +308,19 @@ static void add_payload(const Instance *inst, Human *h) {
     mj_setConst(m, h->mj.d);
 }
 
+/* After MuJoCo's position stage: the hand's Jacobian for the port, its outputs and its joint
+ * step, computed once for the kinematics instead of at each use. */
+static void kinematics_computed(Human *h) {
+    mujoco_site_jacobian(&h->mj, h->hand_site, &h->hand_jacobian[0][0]);
+}
+
 /* At rest in q_H0: also what the outputs show during initialization mode, so an importer can
  * place the exoskeleton's handle at the hand before the simulation starts. */
 static void set_initial_posture(const Instance *inst, Human *h) {
     mj_resetData(h->mj.m, h->mj.d);
     mju_copy(h->mj.d->qpos, inst->v.q_H0, NQ);
     mj_forward(h->mj.m, h->mj.d);
+    kinematics_computed(h);
     h->kinematics_current = true;
     h->plant_current = false;
 }
@@ -631,16 +640,18 @@ static void implicit_system(const Instance *inst, Human *h, double dt, PortLaw p
     mujoco_implicit_system(&h->mj, dt, &h->implicit.B[0][0], h->implicit.Kv, A, b);
 }
 
-/* u at the end of the step from the change of F_Md the step produced. */
+/* u at the end of the step from the change of F_Md the step produced. Only a muscle whose u moves
+ * freely (gain > 0) takes its change: the others' are not summed. */
 static void correct_activation(Human *h, double dt, const double qvel_old[NQ]) {
     const double *qvel = h->mj.d->qvel;
     double dF_Md[NM], psi[NM];
     for (int i = 0; i < NM; i++) {
         dF_Md[i] = 0;
+        psi[i] = h->muscle_state[i].psi;
+        if (!(h->activation.gain[i] > 0)) continue;
         for (int j = 0; j < NQ; j++)
             dF_Md[i] += h->desired.dq[i][j] * dt * qvel[j] +
                         h->desired.dqd[i][j] * (qvel[j] - qvel_old[j]);
-        psi[i] = h->muscle_state[i].psi;
     }
     activation_correct(&h->activation, psi, dF_Md, h->u);
 }
@@ -651,7 +662,10 @@ static void begin_step(Instance *inst, Human *h, double dt, PortLaw port, double
     mjData *d = h->mj.d;
     m->opt.timestep = dt;
     /* mj_step1 is mj_fwdPosition and mj_fwdVelocity (the model has no sensors or controls). */
-    if (!h->kinematics_current) mj_step1(m, d);
+    if (!h->kinematics_current) {
+        mj_step1(m, d);
+        kinematics_computed(h);
+    }
     if (inst->step_begins) mujoco_port_begin(&h->mj, &h->hand);
     double *u = h->step_u, F[NM];
     current_activation(inst, h, u);
@@ -721,7 +735,7 @@ fmi2Status model_joint_system(Instance *inst, double dt, double *A, double *b, d
                               double twist[EXOCOSIM_JOINT_PORT]) {
     Human *h = inst->model;
     begin_step(inst, h, dt, (PortLaw){MUJOCO_NO_PORT_LAW, MUJOCO_NO_PORT_LAW}, A, b);
-    mujoco_port_motion(&h->mj, h->hand_site, J, twist);
+    mujoco_port_motion(&h->mj, &h->hand, J, twist);
     return fmi2OK;
 }
 
@@ -755,6 +769,7 @@ fmi2Status model_outputs(Instance *inst) {
     if (!h->kinematics_current) {
         mj_fwdPosition(m, d);
         mj_fwdVelocity(m, d);
+        kinematics_computed(h);
         h->kinematics_current = true;
     }
     current_activation(inst, h, v->u);
@@ -765,7 +780,7 @@ fmi2Status model_outputs(Instance *inst) {
     mju_copy(v->q_H, d->qpos, NQ);
     mju_copy(v->qd_H, d->qvel, NQ);
     mujoco_site_pose(&h->mj, h->hand_site, v->hand_pose);
-    mujoco_site_twist(&h->mj, h->hand_site, v->hand_twist);
+    mujoco_port_twist(&h->mj, &h->hand, v->hand_twist);
     mujoco_port_applied(&h->hand, v->F_Hc, v->F_Hc_applied);
     for (int i = 0; i < NM; i++) {
         v->l_M[i] = h->length[i];
@@ -846,7 +861,8 @@ void model_save_state(const Instance *inst, void *buffer) {
 void model_load_state(Instance *inst, const void *buffer) {
     Human *h = inst->model;
     const char *p = buffer;
-    mujoco_load_state(&h->mj, p);
+    mujoco_load_state(&h->mj, p); /* (runs MuJoCo's position stage) */
+    kinematics_computed(h);
     h->kinematics_current = h->plant_current = false;
     p += mujoco_state_size(&h->mj);
     memcpy(h->u, p, sizeof h->u);

@@ -89,11 +89,34 @@ void mujoco_site_pose(const MujocoModel *mj, int site, double pose[7]) {
     mju_mat2Quat(pose + 3, mj->d->site_xmat + 9 * site);
 }
 
+/* The twist J qvel from a site's Jacobian (translation rows, then rotation rows). */
+static void twist_of(const MujocoModel *mj, const double *jacp, const double *jacr, double twist[6]) {
+    mju_mulMatVec(twist, jacp, mj->d->qvel, 3, mj->m->nv);
+    mju_mulMatVec(twist + 3, jacr, mj->d->qvel, 3, mj->m->nv);
+}
+
 void mujoco_site_twist(const MujocoModel *mj, int site, double twist[6]) {
     double jacp[3 * mj->m->nv], jacr[3 * mj->m->nv];
     mj_jacSite(mj->m, mj->d, jacp, jacr, site);
-    mju_mulMatVec(twist, jacp, mj->d->qvel, 3, mj->m->nv);
-    mju_mulMatVec(twist + 3, jacr, mj->d->qvel, 3, mj->m->nv);
+    twist_of(mj, jacp, jacr, twist);
+}
+
+void mujoco_site_jacobian(const MujocoModel *mj, int site, double *J) {
+    mj_jacSite(mj->m, mj->d, J, J + 3 * mj->m->nv, site);
+}
+
+/* The port site's Jacobian: the model's (port->jacobian), or computed into J (6 x nv). */
+static const double *port_jacobian(const MujocoModel *mj, const MujocoPort *port, double *J) {
+    if (port->jacobian) return port->jacobian;
+    mujoco_site_jacobian(mj, port->site, J);
+    return J;
+}
+
+void mujoco_port_twist(const MujocoModel *mj, const MujocoPort *port, double twist[6]) {
+    const int nv = mj->m->nv;
+    double own[6 * nv];
+    const double *J = port_jacobian(mj, port, own);
+    twist_of(mj, J, J + 3 * nv, twist);
 }
 
 void mujoco_use_implicit_ports(MujocoModel *mj) {
@@ -105,7 +128,7 @@ void mujoco_port_begin(const MujocoModel *mj, MujocoPort *port) {
     port->t0 = mj->d->time;
     memcpy(port->pos0, mj->d->site_xpos + 3 * port->site, sizeof port->pos0);
     memcpy(port->mat0, mj->d->site_xmat + 9 * port->site, sizeof port->mat0);
-    mujoco_site_twist(mj, port->site, port->twist0);
+    mujoco_port_twist(mj, port, port->twist0);
     if (port->wave) memset(port->twist0, 0, sizeof port->twist0);
     memset(port->applied, 0, sizeof port->applied);
     port->applied_time = 0;
@@ -128,7 +151,7 @@ void mujoco_port_wrench(const MujocoModel *mj, MujocoPort *port, const double F_
     port_displacement(mj, port, dx);
     if (partner_twist)
         for (int i = 0; i < 6; i++) dx[i] -= partner_twist[i] * ahead;
-    mujoco_site_twist(mj, port->site, port->step_twist);
+    mujoco_port_twist(mj, port, port->step_twist);
     for (int i = 0; i < 6; i++)
         F[i] = F_in[i] - K[i] * dx[i] - D[i] * (port->step_twist[i] - port->twist0[i]);
     memcpy(port->step_wrench, F, sizeof port->step_wrench);
@@ -137,7 +160,7 @@ void mujoco_port_wrench(const MujocoModel *mj, MujocoPort *port, const double F_
 void mujoco_port_step_done(const MujocoModel *mj, MujocoPort *port, const double K[6],
                            const double D[6], const double dF[6], double h) {
     double v[6];
-    mujoco_site_twist(mj, port->site, v);
+    mujoco_port_twist(mj, port, v);
     for (int i = 0; i < 6; i++) {
         double F = port->step_wrench[i] - K[i] * h * v[i] - D[i] * (v[i] - port->step_twist[i]);
         port->applied[i] += h * (F + (dF ? dF[i] : 0));
@@ -153,8 +176,8 @@ void mujoco_port_applied(const MujocoPort *port, const double F_in[6], double F[
 bool mujoco_port_joint_change(const MujocoModel *mj, const MujocoPort *port, const double *force,
                               double dF[6]) {
     const int nv = mj->m->nv;
-    double J[6 * nv], JJt[36];
-    mj_jacSite(mj->m, mj->d, J, J + 3 * nv, port->site);
+    double own[6 * nv], JJt[36];
+    const double *J = port_jacobian(mj, port, own);
     mju_mulMatMatT(JJt, J, J, 6, nv, 6);
     mju_mulMatVec(dF, J, force, 6, nv);
     return solve_linear(6, JJt, dF);
@@ -162,26 +185,19 @@ bool mujoco_port_joint_change(const MujocoModel *mj, const MujocoPort *port, con
 
 const double MUJOCO_NO_PORT_LAW[6] = {0};
 
-void mujoco_port_motion(const MujocoModel *mj, int site, double *J, double twist[6]) {
+void mujoco_port_motion(const MujocoModel *mj, const MujocoPort *port, double *J,
+                        double twist[6]) {
     const int nv = mj->m->nv;
-    mj_jacSite(mj->m, mj->d, J, J + 3 * nv, site);
+    if (port->jacobian) memcpy(J, port->jacobian, sizeof(double) * 6 * nv);
+    else mujoco_site_jacobian(mj, port->site, J);
     mju_mulMatVec(twist, J, mj->d->qvel, 6, nv);
 }
 
-/* Translation, then rotation: each a block of three rows of J, summed in that order. */
-void mujoco_port_terms(const MujocoModel *mj, const MujocoPort *port, const double K[6],
-                       const double D[6], double h, double *B, double *Kv) {
-    const int n = mj->m->nv;
-    const double *v = mj->d->qvel;
-    double J[6 * n], weight[6], force[6];
-    mj_jacSite(mj->m, mj->d, J, J + 3 * n, port->site);
-    for (int i = 0; i < 6; i++) {
-        const double *row = J + i * n;
-        double Jv = 0;
-        for (int b = 0; b < n; b++) Jv += row[b] * v[b];
-        weight[i] = -(h * K[i] + D[i]); /* dF/dv + h dF/dx */
-        force[i] = -K[i] * Jv;          /* dF/dx J v */
-    }
+/* B += J^T diag(weight) J and Kv += J^T force, translation, then rotation: each a block of three
+ * rows of J, summed in that order. J, B and Kv are distinct arrays (restrict), so that the
+ * compiler vectorizes the rows' updates (each element still rounded as alone). */
+static void add_port_terms(int n, const double *restrict J, const double weight[6],
+                           const double force[6], double *restrict B, double *restrict Kv) {
     for (int p = 0; p < 6; p += 3) {
         const double *J0 = J + p * n, *J1 = J0 + n, *J2 = J1 + n;
         for (int a = 0; a < n; a++) {
@@ -191,6 +207,22 @@ void mujoco_port_terms(const MujocoModel *mj, const MujocoPort *port, const doub
             Kv[a] += J0[a] * force[p] + J1[a] * force[p + 1] + J2[a] * force[p + 2];
         }
     }
+}
+
+void mujoco_port_terms(const MujocoModel *mj, const MujocoPort *port, const double K[6],
+                       const double D[6], double h, double *B, double *Kv) {
+    const int n = mj->m->nv;
+    const double *v = mj->d->qvel;
+    double own[6 * n], weight[6], force[6];
+    const double *J = port_jacobian(mj, port, own);
+    for (int i = 0; i < 6; i++) {
+        const double *row = J + i * n;
+        double Jv = 0;
+        for (int b = 0; b < n; b++) Jv += row[b] * v[b];
+        weight[i] = -(h * K[i] + D[i]); /* dF/dv + h dF/dx */
+        force[i] = -K[i] * Jv;          /* dF/dx J v */
+    }
+    add_port_terms(n, J, weight, force, B, Kv);
 }
 
 void mujoco_implicit_system(MujocoModel *mj, double h, const double *B, const double *Kv, double *A,

@@ -34,6 +34,10 @@ void mujoco_apply_wrench(MujocoModel *mj, const double wrench[6], const double p
 void mujoco_site_pose(const MujocoModel *mj, int site, double pose[7]);
 void mujoco_site_twist(const MujocoModel *mj, int site, double twist[6]);
 
+/* A site's Jacobian J (6 x nv, linear rows then angular, world): what mujoco_site_twist multiplies
+ * with qvel. Needs mj_kinematics and mj_comPos (or a step) to have run on the current qpos. */
+void mujoco_site_jacobian(const MujocoModel *mj, int site, double *J);
+
 /* ---- A stiff coupling port, integrated implicitly ----------------------------------------------
  * The coupling spring-damper (coupling.fmu) is far stiffer than what an explicit force allows at
  * the internal steps of the human and exoskeleton: the paper's rotational stiffness against the
@@ -52,6 +56,11 @@ void mujoco_site_twist(const MujocoModel *mj, int site, double twist[6]);
  * port is the plain explicit input. */
 typedef struct {
     int site;            /* where the wrench acts */
+    /* The site's Jacobian (mujoco_site_jacobian) at MuJoCo's current kinematics, kept by a model
+     * that knows when they change, or NULL: each use computes it. MuJoCo's own step (mj_step2)
+     * moves qpos without recomputing the kinematics, so the Jacobian stays that of the step's
+     * start until the model runs the position stage again (mj_step1, mj_fwdPosition, ...). */
+    const double *jacobian;
     double t0;           /* MuJoCo time at the start of the communication step */
     double pos0[3];      /* site pose and twist at the start of the communication step */
     double mat0[9];
@@ -66,6 +75,9 @@ typedef struct {
 /* Remember the site's pose and twist (call at the first internal step of a communication step;
  * needs positions and velocities computed). */
 void mujoco_port_begin(const MujocoModel *mj, MujocoPort *port);
+
+/* The port site's twist, as mujoco_site_twist, through the port's Jacobian. */
+void mujoco_port_twist(const MujocoModel *mj, const MujocoPort *port, double twist[6]);
 
 /* The wrench to apply in the internal step of length h starting now, with the partner predicted
  * to its pose at the step's end: F_in - K (dx - v_p (t + h - t0)) - D dv (partner_twist v_p may be
@@ -97,7 +109,8 @@ extern const double MUJOCO_NO_PORT_LAW[6];
 
 /* A joint step's port (joint_step.h): the site's Jacobian J (6 x nv, linear rows then angular,
  * world) and its twist J qvel. Needs positions and velocities computed. */
-void mujoco_port_motion(const MujocoModel *mj, int site, double *J, double twist[6]);
+void mujoco_port_motion(const MujocoModel *mj, const MujocoPort *port, double *J,
+                        double twist[6]);
 
 /* ---- Linearly implicit Euler steps -------------------------------------------------------------
  * Forces that change within a step faster than an explicit step follows (a stiff port, the human's
