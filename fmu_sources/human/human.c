@@ -774,8 +774,8 @@ fmi2Status model_outputs(Instance *inst) {
     }
     current_activation(inst, h, v->u);
     evaluate_plant(inst, h, v->u);
-    /* F_Md when read (deferred_outputs), but for the redistributed demand, whose solution here
-     * starts the next step's (h->demand_multiplier). */
+    /* F_Md when read (deferred_outputs); the redistributed demand is solved here, since its
+     * solution starts the next step's (h->demand_multiplier), and read from h->desired. */
     if (redistributed(inst)) desired_forces(inst, h, false, &h->desired);
     mju_copy(v->q_H, d->qpos, NQ);
     mju_copy(v->qd_H, d->qvel, NQ);
@@ -788,7 +788,6 @@ fmi2Status model_outputs(Instance *inst) {
         v->F_M[i] = h->muscle_state[i].force;
         v->Psi[i] = h->muscle_state[i].psi;
         v->xi[i] = h->xi[i];
-        if (redistributed(inst)) v->F_Md[i] = h->desired.F_Md[i];
     }
     double qd_L[NQ];
     latent_coordinates(&h->latent, d->qpos, d->qvel, v->q_L, qd_L);
@@ -797,14 +796,16 @@ fmi2Status model_outputs(Instance *inst) {
 }
 
 /* The muscles' joint torques and Jacobian, the scapula's forces, the energy, the glenohumeral
- * reaction and (but for the redistributed demand) F_Md, deferred until read (fmu.h): nothing
- * feeds them back, and an importer records them at most every few steps. They read the mjData of
- * model_outputs (the next step has not begun), the plant it evaluated and the outputs it set;
- * F_Md goes through a copy, leaving the step's own. */
+ * reaction and F_Md, deferred until read (fmu.h): nothing feeds them back, and an importer
+ * records them at most every few steps. They read the mjData of model_outputs (the next step has
+ * not begun), the plant it evaluated and the outputs it set; F_Md goes through a copy, leaving
+ * the step's own, but for the redistributed demand, which model_outputs solved. */
 static fmi2Status deferred_outputs(Instance *inst) {
     Human *h = inst->model;
     ModelVariables *v = &inst->v;
-    if (!redistributed(inst)) {
+    if (redistributed(inst)) {
+        memcpy(v->F_Md, h->desired.F_Md, sizeof v->F_Md);
+    } else {
         DesiredForces desired;
         desired_forces(inst, h, false, &desired);
         memcpy(v->F_Md, desired.F_Md, sizeof v->F_Md);

@@ -236,6 +236,7 @@ static fmi2Status update_outputs(Instance *inst) {
 static fmi2Status update_deferred(Instance *inst) {
     if (!inst->deferred.stale) return fmi2OK;
     inst->deferred.stale = false;
+    inst->deferred.checked = false;
     return checked(inst, inst->deferred.compute(inst));
 }
 
@@ -395,12 +396,17 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 /* A non-finite output means the model diverged: report the first such variable by name. */
 static fmi2Status check_finite_outputs(Instance *inst) {
     /* x * 0 is 0 for every finite x and NaN otherwise: one cheap pass over the outputs (run after
-     * every step) tells whether any is not finite; only then are they searched by name. */
+     * every step) tells whether any is not finite; only then are they searched by name. Deferred
+     * outputs that no read computed since the last pass hold the values it found finite. */
     double probe = 0;
+    bool skip_deferred = inst->deferred.checked;
     for (int r = 0; r < REAL_OUTPUT_RANGES; r++) {
-        const double *x = element(inst, &VARIABLES[REAL_OUTPUTS[r].first]);
+        const VariableInfo *info = &VARIABLES[REAL_OUTPUTS[r].first];
+        if (skip_deferred && deferred(inst, info)) continue;
+        const double *x = element(inst, info);
         for (int i = 0; i < REAL_OUTPUTS[r].count; i++) probe += x[i] * 0.0;
     }
+    inst->deferred.checked = true;
     if (probe == 0) return fmi2OK;
     for (int k = 0; k < VARIABLE_COUNT; k++) {
         const VariableInfo *info = &VARIABLES[k];
@@ -630,6 +636,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     inst->state = saved->state;
     inst->outputs_stale = saved->outputs_stale;
     inst->deferred.stale = false; /* computed before the state was saved (or outputs stale) */
+    inst->deferred.checked = false;
     if (saved->model_size) model_load_state(inst, saved->model);
     return fmi2OK;
 }

@@ -40,6 +40,7 @@ typedef struct {
     } ranges[DEFERRED_RANGES];
     fmi2Status (*compute)(struct Instance *inst);
     bool stale; /* model_outputs ran since compute did */
+    bool checked; /* the finite check after a step has seen their values, unchanged since */
 } DeferredOutputs;
 
 typedef struct Instance {
