@@ -92,11 +92,11 @@ static void latent_derivative_rows(const double *restrict J,
 
 void desired_forces_latent(const LatentSpace *ls, const double J_M[HUMAN_MUSCLES][HUMAN_DOF],
                            const double q[HUMAN_DOF], const double qd[HUMAN_DOF],
+                           const double q_L[HUMAN_DOF], const double qd_L[HUMAN_DOF],
                            const double q_Ld[HUMAN_DOF], const double qd_Ld[HUMAN_DOF],
                            MuscleImpedance trajectory, MuscleImpedance posture,
                            bool derivatives, DesiredForces *out) {
-    double q_L[HUMAN_DOF], qd_L[HUMAN_DOF], e_L[HUMAN_DOF], ed_L[HUMAN_DOF];
-    latent_coordinates(ls, q, qd, q_L, qd_L);
+    double e_L[HUMAN_DOF], ed_L[HUMAN_DOF];
     for (int k = 0; k < HUMAN_DOF; k++) {
         e_L[k] = k < ls->s ? q_Ld[k] - q_L[k] : 0;
         ed_L[k] = k < ls->s ? qd_Ld[k] - qd_L[k] : 0;

@@ -48,9 +48,11 @@ typedef struct {
     double dqd[HUMAN_MUSCLES][HUMAN_DOF]; /* ∂F_Md/∂q̇_H [N s/rad] */
 } DesiredForces;
 
-/* F_Md = max(0, F_ML + F_MP), eq. (6)-(8). */
+/* F_Md = max(0, F_ML + F_MP), eq. (6)-(8), at q, q̇ with their latent coordinates q_L, q̇_L
+ * (latent_coordinates). */
 void desired_forces_latent(const LatentSpace *ls, const double J_M[HUMAN_MUSCLES][HUMAN_DOF],
                            const double q[HUMAN_DOF], const double qd[HUMAN_DOF],
+                           const double q_L[HUMAN_DOF], const double qd_L[HUMAN_DOF],
                            const double q_Ld[HUMAN_DOF], const double qd_Ld[HUMAN_DOF],
                            MuscleImpedance trajectory, MuscleImpedance posture,
                            bool derivatives, DesiredForces *out);

@@ -92,6 +92,7 @@ typedef struct {
     double plant_u[NM], plant_strength[NM], plant_contact_damping;
     double J_M[NM][NQ];
     double length[NM], speed[NM]; /* l_M, l̇_M */
+    double q_L[NQ], qd_L[NQ];     /* the latent coordinates of q_H, q̇_H (eq. 5) */
     MuscleState muscle_state[NM];
     double site_jac[4][3][NQ]; /* translational Jacobians of TS, AI, conoid scapula and clavicle */
     PointContact contact[2];   /* TS, AI */
@@ -402,8 +403,9 @@ static double site_velocity(const double jac[3][NQ], const double *qvel, int axi
     return v;
 }
 
-/* Muscle, contact and ligament forces at the current positions and velocities, for activations u.
- * Needs mj_fwdPosition and mj_fwdVelocity (or mj_step1) to have run. */
+/* Muscle, contact and ligament forces at the current positions and velocities, for activations u,
+ * and the latent coordinates there (for the outputs and the controller). Needs mj_fwdPosition and
+ * mj_fwdVelocity (or mj_step1) to have run. */
 static void evaluate_plant(const Instance *inst, Human *h, const double u[NM]) {
     const mjModel *m = h->mj.m;
     const mjData *d = h->mj.d;
@@ -433,6 +435,7 @@ static void evaluate_plant(const Instance *inst, Human *h, const double u[NM]) {
     }
     ligament_evaluate(&h->conoid, d->site_xpos + 3 * h->conoid_clavicle_site,
                       d->site_xpos + 3 * h->conoid_scapula_site, &h->ligament);
+    latent_coordinates(&h->latent, d->qpos, d->qvel, h->q_L, h->qd_L);
 }
 
 /* qfrc_applied = J_M^T F + point forces of contact and ligament + wrenches at H_c. */
@@ -510,7 +513,8 @@ static void desired_forces(const Instance *inst, Human *h, bool derivatives, Des
     const ModelVariables *v = &inst->v;
     ScaledGains first, second;
     if (v->mode == MODE_LATENT)
-        desired_forces_latent(&h->latent, h->J_M, d->qpos, d->qvel, v->q_Ld, v->qd_Ld,
+        desired_forces_latent(&h->latent, h->J_M, d->qpos, d->qvel, h->q_L, h->qd_L, v->q_Ld,
+                              v->qd_Ld,
                               applied_gains(inst, h, v->K_ML, v->D_ML, &first),
                               applied_gains(inst, h, v->K_MP, v->D_MP, &second), derivatives,
                               out);
@@ -789,8 +793,7 @@ fmi2Status model_outputs(Instance *inst) {
         v->Psi[i] = h->muscle_state[i].psi;
         v->xi[i] = h->xi[i];
     }
-    double qd_L[NQ];
-    latent_coordinates(&h->latent, d->qpos, d->qvel, v->q_L, qd_L);
+    mju_copy(v->q_L, h->q_L, NQ);
     v->limit_work = h->limit_work;
     return fmi2OK;
 }
