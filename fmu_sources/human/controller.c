@@ -61,12 +61,16 @@ static double dot12(const double a[HUMAN_DOF], const double b[HUMAN_DOF]) {
     return sum;
 }
 
+/* A row of a muscle that does not pull. */
+static void zero_row(DesiredForces *out, int m) {
+    for (int j = 0; j < HUMAN_DOF; j++) out->dq[m][j] = out->dqd[m][j] = 0;
+}
+
 /* Keep the muscles that pull (F_Md = max(0, F_lin), eq. 8); the others have zero derivatives. */
 static void clip_at_zero(const double F_lin[HUMAN_MUSCLES], DesiredForces *out) {
     for (int m = 0; m < HUMAN_MUSCLES; m++) {
         out->F_Md[m] = F_lin[m] > 0 ? F_lin[m] : 0;
-        if (F_lin[m] <= 0)
-            for (int j = 0; j < HUMAN_DOF; j++) out->dq[m][j] = out->dqd[m][j] = 0;
+        if (F_lin[m] <= 0) zero_row(out, m);
     }
 }
 
@@ -121,6 +125,40 @@ void desired_forces_latent(const LatentSpace *ls, const double J_M[HUMAN_MUSCLES
     clip_at_zero(F_lin, out);
 }
 
+void desired_force_rows_latent(const LatentSpace *ls,
+                               const double J_M[HUMAN_MUSCLES][HUMAN_DOF],
+                               MuscleImpedance trajectory, MuscleImpedance posture,
+                               const bool which[HUMAN_MUSCLES], DesiredForces *out) {
+    for (int m = 0; m < HUMAN_MUSCLES; m++) {
+        if (!which[m]) continue;
+        if (out->F_Md[m] > 0)
+            latent_derivative_rows(J_M[m], ls->null_projector, trajectory.K[m], posture.K[m],
+                                   trajectory.D[m], posture.D[m], out->dq[m], out->dqd[m]);
+        else
+            zero_row(out, m);
+    }
+}
+
+/* ∂F/∂q = -K_MJ J_M and ∂F/∂q̇ = -D_MJ J_M (eq. 11) before the clip. */
+static void joint_derivative_rows(const double J[HUMAN_DOF], double K, double D,
+                                  double dq[HUMAN_DOF], double dqd[HUMAN_DOF]) {
+    for (int j = 0; j < HUMAN_DOF; j++) {
+        dq[j] = -K * J[j];
+        dqd[j] = -D * J[j];
+    }
+}
+
+void desired_force_rows_joint(const double J_M[HUMAN_MUSCLES][HUMAN_DOF], MuscleImpedance joint,
+                              const bool which[HUMAN_MUSCLES], DesiredForces *out) {
+    for (int m = 0; m < HUMAN_MUSCLES; m++) {
+        if (!which[m]) continue;
+        if (out->F_Md[m] > 0)
+            joint_derivative_rows(J_M[m], joint.K[m], joint.D[m], out->dq[m], out->dqd[m]);
+        else
+            zero_row(out, m);
+    }
+}
+
 void desired_forces_joint(const double J_M[HUMAN_MUSCLES][HUMAN_DOF], const double q[HUMAN_DOF],
                           const double qd[HUMAN_DOF], const double q_d[HUMAN_DOF],
                           const double qd_d[HUMAN_DOF], MuscleImpedance joint,
@@ -133,10 +171,7 @@ void desired_forces_joint(const double J_M[HUMAN_MUSCLES][HUMAN_DOF], const doub
     for (int m = 0; m < HUMAN_MUSCLES; m++) {
         F_lin[m] = joint.K[m] * dot12(J_M[m], e) + joint.D[m] * dot12(J_M[m], ed);
         if (!derivatives || F_lin[m] <= 0) continue; /* clip_at_zero clears this row */
-        for (int j = 0; j < HUMAN_DOF; j++) {
-            out->dq[m][j] = -joint.K[m] * J_M[m][j];
-            out->dqd[m][j] = -joint.D[m] * J_M[m][j];
-        }
+        joint_derivative_rows(J_M[m], joint.K[m], joint.D[m], out->dq[m], out->dqd[m]);
     }
     clip_at_zero(F_lin, out);
 }

@@ -63,6 +63,16 @@ void desired_forces_joint(const double J_M[HUMAN_MUSCLES][HUMAN_DOF], const doub
                           const double qd_d[HUMAN_DOF], MuscleImpedance joint,
                           bool derivatives, DesiredForces *out);
 
+/* The rows of the derivatives for the muscles marked in `which` only, after the law ran without
+ * derivatives (same state, J_M and gains; out holds its F_Md): the rows it would have given, zero
+ * where F_Md = 0. The other rows are left as they are. */
+void desired_force_rows_latent(const LatentSpace *ls,
+                               const double J_M[HUMAN_MUSCLES][HUMAN_DOF],
+                               MuscleImpedance trajectory, MuscleImpedance posture,
+                               const bool which[HUMAN_MUSCLES], DesiredForces *out);
+void desired_force_rows_joint(const double J_M[HUMAN_MUSCLES][HUMAN_DOF], MuscleImpedance joint,
+                              const bool which[HUMAN_MUSCLES], DesiredForces *out);
+
 /* One step h of the muscle-force controller u̇ = T^-1 Ψ^-1 (F_Md - F_M), eq. (9), with Ψ from
  * eq. (10) bounded below by psi_min (Ψ vanishes where a muscle cannot produce active force: far
  * from its optimal length or shortening at v_max). u stays in [0, 1]; since u is the integrator's

@@ -527,6 +527,24 @@ static void desired_forces(const Instance *inst, Human *h, bool derivatives, Des
     if (redistributed(inst)) redistribute(inst, h, derivatives, out);
 }
 
+/* The rows of F_Md's derivatives that a step of the laws alone uses: those of the muscles whose
+ * activation moves freely (gain > 0: add_muscle_terms, correct_activation), known only once the
+ * activations are predicted from F_Md. */
+static void desired_force_rows(const Instance *inst, Human *h) {
+    const ModelVariables *v = &inst->v;
+    bool which[NM];
+    for (int i = 0; i < NM; i++) which[i] = h->activation.gain[i] > 0;
+    ScaledGains first, second;
+    if (v->mode == MODE_LATENT)
+        desired_force_rows_latent(&h->latent, h->J_M,
+                                  applied_gains(inst, h, v->K_ML, v->D_ML, &first),
+                                  applied_gains(inst, h, v->K_MP, v->D_MP, &second), which,
+                                  &h->desired);
+    else
+        desired_force_rows_joint(h->J_M, applied_gains(inst, h, v->K_MJ, v->D_MJ, &first), which,
+                                 &h->desired);
+}
+
 /* The activations that act now: the state of the muscle-force controller, or the clipped input. */
 static void current_activation(const Instance *inst, const Human *h, double u[NM]) {
     for (int i = 0; i < NM; i++) {
@@ -675,8 +693,11 @@ static void begin_step(Instance *inst, Human *h, double dt, PortLaw port, double
     current_activation(inst, h, u);
     evaluate_plant(inst, h, u);
     if (controlled(inst)) {
-        desired_forces(inst, h, true, &h->desired);
+        /* The redistributed demand needs every row of the law's derivatives. */
+        bool every_row = redistributed(inst);
+        desired_forces(inst, h, every_row, &h->desired);
         predict_activation(inst, h, dt);
+        if (!every_row) desired_force_rows(inst, h);
     }
     for (int i = 0; i < NM; i++)
         F[i] = controlled(inst) ? h->activation.force[i] : h->muscle_state[i].force;
