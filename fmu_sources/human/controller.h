@@ -48,9 +48,11 @@ typedef struct {
     double dqd[HUMAN_MUSCLES][HUMAN_DOF]; /* ∂F_Md/∂q̇_H [N s/rad] */
 } DesiredForces;
 
-/* F_Md = max(0, F_ML + F_MP), eq. (6)-(8). */
+/* F_Md = max(0, F_ML + F_MP), eq. (6)-(8), at q, q̇ with their latent coordinates q_L, q̇_L
+ * (latent_coordinates). */
 void desired_forces_latent(const LatentSpace *ls, const double J_M[HUMAN_MUSCLES][HUMAN_DOF],
                            const double q[HUMAN_DOF], const double qd[HUMAN_DOF],
+                           const double q_L[HUMAN_DOF], const double qd_L[HUMAN_DOF],
                            const double q_Ld[HUMAN_DOF], const double qd_Ld[HUMAN_DOF],
                            MuscleImpedance trajectory, MuscleImpedance posture,
                            bool derivatives, DesiredForces *out);
@@ -60,6 +62,16 @@ void desired_forces_joint(const double J_M[HUMAN_MUSCLES][HUMAN_DOF], const doub
                           const double qd[HUMAN_DOF], const double q_d[HUMAN_DOF],
                           const double qd_d[HUMAN_DOF], MuscleImpedance joint,
                           bool derivatives, DesiredForces *out);
+
+/* The rows of the derivatives for the muscles marked in `which` only, after the law ran without
+ * derivatives (same state, J_M and gains; out holds its F_Md): the rows it would have given, zero
+ * where F_Md = 0. The other rows are left as they are. */
+void desired_force_rows_latent(const LatentSpace *ls,
+                               const double J_M[HUMAN_MUSCLES][HUMAN_DOF],
+                               MuscleImpedance trajectory, MuscleImpedance posture,
+                               const bool which[HUMAN_MUSCLES], DesiredForces *out);
+void desired_force_rows_joint(const double J_M[HUMAN_MUSCLES][HUMAN_DOF], MuscleImpedance joint,
+                              const bool which[HUMAN_MUSCLES], DesiredForces *out);
 
 /* One step h of the muscle-force controller u̇ = T^-1 Ψ^-1 (F_Md - F_M), eq. (9), with Ψ from
  * eq. (10) bounded below by psi_min (Ψ vanishes where a muscle cannot produce active force: far

@@ -71,6 +71,7 @@ typedef struct {
     int hand_site, hand_body, ts_site, ai_site, conoid_clavicle_site, conoid_scapula_site;
     GhJoint gh;                  /* the glenohumeral joint: distal chain and glenoid frame */
     MujocoPort hand; /* the coupling acts at H_c, integrated implicitly (K_Hc, D_Hc) */
+    double hand_jacobian[6][NQ]; /* H_c's at MuJoCo's current kinematics (the port's) */
     MuscleParameters muscle[NM]; /* as in the model file, before the strength scale */
     ThoraxContact thorax;
     Ligament conoid;
@@ -91,6 +92,7 @@ typedef struct {
     double plant_u[NM], plant_strength[NM], plant_contact_damping;
     double J_M[NM][NQ];
     double length[NM], speed[NM]; /* l_M, l̇_M */
+    double q_L[NQ], qd_L[NQ];     /* the latent coordinates of q_H, q̇_H (eq. 5) */
     MuscleState muscle_state[NM];
     double site_jac[4][3][NQ]; /* translational Jacobians of TS, AI, conoid scapula and clavicle */
     PointContact contact[2];   /* TS, AI */
@@ -243,6 +245,7 @@ fmi2Status model_instantiate(Instance *inst) {
         return fmi2Error;
     }
     inst->model = h;
+    h->hand.jacobian = &h->hand_jacobian[0][0];
     if (!mujoco_load(inst, "human.xml", &h->mj) || !check_joints(inst, h->mj.m) ||
         !read_muscles(inst, h) || !find_sites(inst, h))
         return fmi2Error;
@@ -306,12 +309,19 @@ static void add_payload(const Instance *inst, Human *h) {
     mj_setConst(m, h->mj.d);
 }
 
+/* After MuJoCo's position stage: the hand's Jacobian for the port, its outputs and its joint
+ * step, computed once for the kinematics instead of at each use. */
+static void kinematics_computed(Human *h) {
+    mujoco_site_jacobian(&h->mj, h->hand_site, &h->hand_jacobian[0][0]);
+}
+
 /* At rest in q_H0: also what the outputs show during initialization mode, so an importer can
  * place the exoskeleton's handle at the hand before the simulation starts. */
 static void set_initial_posture(const Instance *inst, Human *h) {
     mj_resetData(h->mj.m, h->mj.d);
     mju_copy(h->mj.d->qpos, inst->v.q_H0, NQ);
     mj_forward(h->mj.m, h->mj.d);
+    kinematics_computed(h);
     h->kinematics_current = true;
     h->plant_current = false;
 }
@@ -393,8 +403,9 @@ static double site_velocity(const double jac[3][NQ], const double *qvel, int axi
     return v;
 }
 
-/* Muscle, contact and ligament forces at the current positions and velocities, for activations u.
- * Needs mj_fwdPosition and mj_fwdVelocity (or mj_step1) to have run. */
+/* Muscle, contact and ligament forces at the current positions and velocities, for activations u,
+ * and the latent coordinates there (for the outputs and the controller). Needs mj_fwdPosition and
+ * mj_fwdVelocity (or mj_step1) to have run. */
 static void evaluate_plant(const Instance *inst, Human *h, const double u[NM]) {
     const mjModel *m = h->mj.m;
     const mjData *d = h->mj.d;
@@ -424,6 +435,7 @@ static void evaluate_plant(const Instance *inst, Human *h, const double u[NM]) {
     }
     ligament_evaluate(&h->conoid, d->site_xpos + 3 * h->conoid_clavicle_site,
                       d->site_xpos + 3 * h->conoid_scapula_site, &h->ligament);
+    latent_coordinates(&h->latent, d->qpos, d->qvel, h->q_L, h->qd_L);
 }
 
 /* qfrc_applied = J_M^T F + point forces of contact and ligament + wrenches at H_c. */
@@ -501,7 +513,8 @@ static void desired_forces(const Instance *inst, Human *h, bool derivatives, Des
     const ModelVariables *v = &inst->v;
     ScaledGains first, second;
     if (v->mode == MODE_LATENT)
-        desired_forces_latent(&h->latent, h->J_M, d->qpos, d->qvel, v->q_Ld, v->qd_Ld,
+        desired_forces_latent(&h->latent, h->J_M, d->qpos, d->qvel, h->q_L, h->qd_L, v->q_Ld,
+                              v->qd_Ld,
                               applied_gains(inst, h, v->K_ML, v->D_ML, &first),
                               applied_gains(inst, h, v->K_MP, v->D_MP, &second), derivatives,
                               out);
@@ -512,6 +525,24 @@ static void desired_forces(const Instance *inst, Human *h, bool derivatives, Des
     else
         memset(out, 0, sizeof *out);
     if (redistributed(inst)) redistribute(inst, h, derivatives, out);
+}
+
+/* The rows of F_Md's derivatives that a step of the laws alone uses: those of the muscles whose
+ * activation moves freely (gain > 0: add_muscle_terms, correct_activation), known only once the
+ * activations are predicted from F_Md. */
+static void desired_force_rows(const Instance *inst, Human *h) {
+    const ModelVariables *v = &inst->v;
+    bool which[NM];
+    for (int i = 0; i < NM; i++) which[i] = h->activation.gain[i] > 0;
+    ScaledGains first, second;
+    if (v->mode == MODE_LATENT)
+        desired_force_rows_latent(&h->latent, h->J_M,
+                                  applied_gains(inst, h, v->K_ML, v->D_ML, &first),
+                                  applied_gains(inst, h, v->K_MP, v->D_MP, &second), which,
+                                  &h->desired);
+    else
+        desired_force_rows_joint(h->J_M, applied_gains(inst, h, v->K_MJ, v->D_MJ, &first), which,
+                                 &h->desired);
 }
 
 /* The activations that act now: the state of the muscle-force controller, or the clipped input. */
@@ -631,16 +662,18 @@ static void implicit_system(const Instance *inst, Human *h, double dt, PortLaw p
     mujoco_implicit_system(&h->mj, dt, &h->implicit.B[0][0], h->implicit.Kv, A, b);
 }
 
-/* u at the end of the step from the change of F_Md the step produced. */
+/* u at the end of the step from the change of F_Md the step produced. Only a muscle whose u moves
+ * freely (gain > 0) takes its change: the others' are not summed. */
 static void correct_activation(Human *h, double dt, const double qvel_old[NQ]) {
     const double *qvel = h->mj.d->qvel;
     double dF_Md[NM], psi[NM];
     for (int i = 0; i < NM; i++) {
         dF_Md[i] = 0;
+        psi[i] = h->muscle_state[i].psi;
+        if (!(h->activation.gain[i] > 0)) continue;
         for (int j = 0; j < NQ; j++)
             dF_Md[i] += h->desired.dq[i][j] * dt * qvel[j] +
                         h->desired.dqd[i][j] * (qvel[j] - qvel_old[j]);
-        psi[i] = h->muscle_state[i].psi;
     }
     activation_correct(&h->activation, psi, dF_Md, h->u);
 }
@@ -651,14 +684,20 @@ static void begin_step(Instance *inst, Human *h, double dt, PortLaw port, double
     mjData *d = h->mj.d;
     m->opt.timestep = dt;
     /* mj_step1 is mj_fwdPosition and mj_fwdVelocity (the model has no sensors or controls). */
-    if (!h->kinematics_current) mj_step1(m, d);
+    if (!h->kinematics_current) {
+        mj_step1(m, d);
+        kinematics_computed(h);
+    }
     if (inst->step_begins) mujoco_port_begin(&h->mj, &h->hand);
     double *u = h->step_u, F[NM];
     current_activation(inst, h, u);
     evaluate_plant(inst, h, u);
     if (controlled(inst)) {
-        desired_forces(inst, h, true, &h->desired);
+        /* The redistributed demand needs every row of the law's derivatives. */
+        bool every_row = redistributed(inst);
+        desired_forces(inst, h, every_row, &h->desired);
         predict_activation(inst, h, dt);
+        if (!every_row) desired_force_rows(inst, h);
     }
     for (int i = 0; i < NM; i++)
         F[i] = controlled(inst) ? h->activation.force[i] : h->muscle_state[i].force;
@@ -721,7 +760,7 @@ fmi2Status model_joint_system(Instance *inst, double dt, double *A, double *b, d
                               double twist[EXOCOSIM_JOINT_PORT]) {
     Human *h = inst->model;
     begin_step(inst, h, dt, (PortLaw){MUJOCO_NO_PORT_LAW, MUJOCO_NO_PORT_LAW}, A, b);
-    mujoco_port_motion(&h->mj, h->hand_site, J, twist);
+    mujoco_port_motion(&h->mj, &h->hand, J, twist);
     return fmi2OK;
 }
 
@@ -755,17 +794,18 @@ fmi2Status model_outputs(Instance *inst) {
     if (!h->kinematics_current) {
         mj_fwdPosition(m, d);
         mj_fwdVelocity(m, d);
+        kinematics_computed(h);
         h->kinematics_current = true;
     }
     current_activation(inst, h, v->u);
     evaluate_plant(inst, h, v->u);
-    /* F_Md when read (deferred_outputs), but for the redistributed demand, whose solution here
-     * starts the next step's (h->demand_multiplier). */
+    /* F_Md when read (deferred_outputs); the redistributed demand is solved here, since its
+     * solution starts the next step's (h->demand_multiplier), and read from h->desired. */
     if (redistributed(inst)) desired_forces(inst, h, false, &h->desired);
     mju_copy(v->q_H, d->qpos, NQ);
     mju_copy(v->qd_H, d->qvel, NQ);
     mujoco_site_pose(&h->mj, h->hand_site, v->hand_pose);
-    mujoco_site_twist(&h->mj, h->hand_site, v->hand_twist);
+    mujoco_port_twist(&h->mj, &h->hand, v->hand_twist);
     mujoco_port_applied(&h->hand, v->F_Hc, v->F_Hc_applied);
     for (int i = 0; i < NM; i++) {
         v->l_M[i] = h->length[i];
@@ -773,23 +813,23 @@ fmi2Status model_outputs(Instance *inst) {
         v->F_M[i] = h->muscle_state[i].force;
         v->Psi[i] = h->muscle_state[i].psi;
         v->xi[i] = h->xi[i];
-        if (redistributed(inst)) v->F_Md[i] = h->desired.F_Md[i];
     }
-    double qd_L[NQ];
-    latent_coordinates(&h->latent, d->qpos, d->qvel, v->q_L, qd_L);
+    mju_copy(v->q_L, h->q_L, NQ);
     v->limit_work = h->limit_work;
     return fmi2OK;
 }
 
 /* The muscles' joint torques and Jacobian, the scapula's forces, the energy, the glenohumeral
- * reaction and (but for the redistributed demand) F_Md, deferred until read (fmu.h): nothing
- * feeds them back, and an importer records them at most every few steps. They read the mjData of
- * model_outputs (the next step has not begun), the plant it evaluated and the outputs it set;
- * F_Md goes through a copy, leaving the step's own. */
+ * reaction and F_Md, deferred until read (fmu.h): nothing feeds them back, and an importer
+ * records them at most every few steps. They read the mjData of model_outputs (the next step has
+ * not begun), the plant it evaluated and the outputs it set; F_Md goes through a copy, leaving
+ * the step's own, but for the redistributed demand, which model_outputs solved. */
 static fmi2Status deferred_outputs(Instance *inst) {
     Human *h = inst->model;
     ModelVariables *v = &inst->v;
-    if (!redistributed(inst)) {
+    if (redistributed(inst)) {
+        memcpy(v->F_Md, h->desired.F_Md, sizeof v->F_Md);
+    } else {
         DesiredForces desired;
         desired_forces(inst, h, false, &desired);
         memcpy(v->F_Md, desired.F_Md, sizeof v->F_Md);
@@ -846,7 +886,8 @@ void model_save_state(const Instance *inst, void *buffer) {
 void model_load_state(Instance *inst, const void *buffer) {
     Human *h = inst->model;
     const char *p = buffer;
-    mujoco_load_state(&h->mj, p);
+    mujoco_load_state(&h->mj, p); /* (runs MuJoCo's position stage) */
+    kinematics_computed(h);
     h->kinematics_current = h->plant_current = false;
     p += mujoco_state_size(&h->mj);
     memcpy(h->u, p, sizeof h->u);
