@@ -1,7 +1,9 @@
 """OpenSim's static optimum and glenohumeral joint reaction for the drilling task, as committed data.
 
     python fmu_sources/human/opensim_static_optimization.py [--osim PATH] [--mapping PATH]
-                                                            [--out DIR] [--every SECONDS]
+                                                            [--out DIR] [--every SECONDS] [--passive]
+    python fmu_sources/human/opensim_static_optimization.py --passive        # NAME_passive.csv
+    python fmu_sources/human/opensim_static_optimization.py --check-passive  # its path forces checked
 
 Runs the shipped scenarios scenarios/drilling.yaml (with the exoskeleton) and
 scenarios/drilling_without_exoskeleton.yaml (the drill in the hand), then OpenSim 4.6's
@@ -29,7 +31,17 @@ How DAS4 is set up in OpenSim so that it does the same task:
 - reserves: one CoordinateActuator per joint with optimal force r_0 = RESERVE_TORQUE, so that a reserve
   costs in OpenSim's sum of squared activations what it costs in exocosim's static optimum;
 - StaticOptimization as OpenSim defines it: sum of squared activations, the muscles' active
-  force-length-velocity capacity with a rigid tendon, no passive fibre force;
+  force-length-velocity capacity with a rigid tendon, no passive fibre force (it overrides each
+  muscle's force with activation times that capacity);
+- ``--passive`` (opensim_static_optimization/NAME_passive.csv): the same with each muscle's passive
+  fibre force in the dynamics, as exocosim's static optimum has it: beside each muscle a Ligament on a
+  copy of its path whose tension is the muscle's passive fibre force along the tendon with a rigid
+  tendon, from DAS4's own passive curve and the muscle's pennation (passive_curve). A Ligament is no
+  actuator, so StaticOptimization leaves it in the dynamics it solves and JointReaction includes it;
+  the inverse dynamics below leaves it out. The file also holds each muscle's musculotendon length
+  and passive force at the samples. ``--check-passive`` prints the path forces against OpenSim's own
+  muscles in equilibrium at activation 0 with their tendons made rigid, at the committed reference's
+  postures (within PASSIVE_TOLERANCE F_max, or exit status 1);
 - JointReaction: the force DAS4's scapula applies to the humerus at the glenohumeral centre, from
   StaticOptimization's forces, written in the human model's world frame (x anterior, y left, z up);
 - DAS4 lumped as the human model lumps it: StaticOptimization once more with each element's
@@ -47,8 +59,10 @@ Every vector is written in the human model's frame convention (convert_osim.py: 
 from __future__ import annotations
 
 import csv
+import re
 import sys
 import tempfile
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -135,11 +149,13 @@ def _quiet(opensim) -> None:
     opensim.Logger.removeFileSink()
 
 
-def das4_model(osim: Path, mapping: Path, parameters: dict, reserve_torque: float, lumped: bool = False):
+def das4_model(osim: Path, mapping: Path, parameters: dict, reserve_torque: float, lumped: bool = False,
+               passive: bool = False):
     """DAS4 set up for the task (see the module's docstring). lumped: only each element's
     representative, named as the element and with the element's parameters in the human model
     (F_max of its group, l_opt, l_slack, pennation, v_max): the model's lumping done in OpenSim, to
-    tell the effect of the lumping from that of the rest of the model."""
+    tell the effect of the lumping from that of the rest of the model. passive: each muscle's passive
+    fibre force as a path force beside it (add_passive_forces)."""
     import opensim
 
     _quiet(opensim)
@@ -160,6 +176,8 @@ def das4_model(osim: Path, mapping: Path, parameters: dict, reserve_torque: floa
                     wraps.remove(names.index(wrap))
     if lumped:
         _lump(model, rows)
+    if passive:
+        add_passive_forces(model)
     coordinates = model.updCoordinateSet()
     for i in range(coordinates.getSize()):
         coordinate = coordinates.get(i)
@@ -193,6 +211,135 @@ def _lump(model, rows: list[dict]) -> None:
         muscle.setTendonSlackLength(float(p.l_slack[i]))
         muscle.setPennationAngleAtOptimalFiberLength(float(p.pennation[i]))
         muscle.setMaxContractionVelocity(float(p.v_max[i]))
+
+
+PASSIVE_SUFFIX = "_passive"   # the name of a muscle's passive path force: muscle + suffix
+FIBRE_STEP = 0.0025           # [l_opt] between the knots of a passive path force's curve where f_P bends,
+FLAT_STEP, FLAT_END = 0.02, 3.0   # beyond its last bend, where f_P is flat and only cos(alpha) changes,
+FIBRE_END = 5.0               # and its last knot
+
+
+def passive_curve(muscle) -> tuple[float, np.ndarray, np.ndarray]:
+    """A muscle's passive fibre force along its tendon as a function of its musculotendon length
+    with a rigid tendon, as knots of a Ligament's curve: the resting length L_0 [m] (where the
+    fibres reach the length at which the muscle's passive curve leaves zero) and the knots (L / L_0,
+    F / F_max). The fibres keep their thickness w = l_opt sin(alpha_opt) (Schutte1993Muscle_Deprecated's
+    pennation), so at normalised fibre length l: L = l_slack + sqrt((l l_opt)^2 - w^2) and
+    F = F_max f_P(l) cos(alpha), cos(alpha) = sqrt(1 - (w / (l l_opt))^2), f_P the muscle's own
+    passive_force_length_curve evaluated by OpenSim."""
+    import opensim
+
+    curve = opensim.Function.safeDownCast(muscle.getPropertyByName("passive_force_length_curve").getValueAsObject())
+    spline = opensim.SimmSpline.safeDownCast(curve)
+    knots = [(spline.getX(i), spline.getY(i)) for i in range(spline.getSize())]
+    first = next(i for i, (_, y) in enumerate(knots) if y > 0)
+    onset = knots[first - 1][0]
+    l_opt, l_slack = muscle.getOptimalFiberLength(), muscle.getTendonSlackLength()
+    width = l_opt * np.sin(muscle.getPennationAngleAtOptimalFiberLength())
+    bend = knots[-2][0] + 0.05
+    fibre = np.unique(np.concatenate([np.arange(onset, bend, FIBRE_STEP), np.arange(bend, FLAT_END, FLAT_STEP),
+                                      [x for x, _ in knots[first:-1]], [FIBRE_END]]))
+    length = l_slack + np.sqrt((fibre * l_opt) ** 2 - width ** 2)
+    force = np.array([curve.calcValue(opensim.Vector(1, float(l))) for l in fibre])
+    force = force * np.sqrt(1.0 - (width / (fibre * l_opt)) ** 2)
+    return float(length[0]), length / length[0], force
+
+
+def add_passive_forces(model) -> None:
+    """Beside each muscle, a Ligament on a copy of its path (wraps included) whose tension is the
+    muscle's passive fibre force along the tendon with a rigid tendon (passive_curve): a force
+    StaticOptimization does not override, so that its dynamics and JointReaction's carry the
+    passive forces exocosim's static optimum carries. The fibres' parallel damping is left out."""
+    import opensim
+
+    muscles = model.getMuscles()
+    for i in range(muscles.getSize()):
+        muscle = muscles.get(i)
+        resting, x, y = passive_curve(muscle)
+        spline = opensim.SimmSpline()
+        for a, b in zip(x, y):
+            spline.addPoint(float(a), float(b))
+        ligament = opensim.Ligament()
+        ligament.setName(muscle.getName() + PASSIVE_SUFFIX)
+        ligament.set_path(muscle.getPath())
+        ligament.set_resting_length(resting)
+        ligament.set_pcsa_force(muscle.getMaxIsometricForce())
+        ligament.setForceLengthCurve(spline)
+        model.addForce(ligament)
+
+
+def passive_tensions(model, state, names: list[str]) -> np.ndarray:
+    """The tensions of the muscles' passive path forces in a realized state [N]."""
+    import opensim
+
+    forces = model.getForceSet()
+    return np.array([opensim.Ligament.safeDownCast(forces.get(name + PASSIVE_SUFFIX)).getTension(state)
+                     for name in names])
+
+
+PASSIVE_TOLERANCE = 1e-3   # [F_max]: a passive path force against its muscle's passive force
+CHECK_EVERY = 1.0          # [s] between the postures of the check
+RIGID = 1000.0             # the tendon's stiffness factor that makes OpenSim's muscle's tendon rigid
+
+
+def rigid_tendons(model) -> None:
+    """Each muscle's tendon force-length curve RIGID times as stiff (its strains divided by RIGID), so
+    that OpenSim's own equilibrium of the muscle is that with a rigid tendon."""
+    import opensim
+
+    muscles = model.getMuscles()
+    for i in range(muscles.getSize()):
+        curve = muscles.get(i).updPropertyByName("tendon_force_length_curve")
+        spline = opensim.SimmSpline.safeDownCast(opensim.Function.safeDownCast(curve.getValueAsObject()))
+        stiff = opensim.SimmSpline()
+        for k in range(spline.getSize()):
+            stiff.addPoint(spline.getX(k) / RIGID, spline.getY(k))
+        curve.setValueAsObject(stiff)
+
+
+def _equilibrium_passive(model, state, q: np.ndarray, muscles: list[str]) -> np.ndarray:
+    """OpenSim's own passive fibre force along the tendon of each muscle, in equilibrium at
+    activation 0 at the posture q [N]."""
+    coordinates = model.getCoordinateSet()
+    for joint, value in zip(JOINTS, q):
+        coordinates.get(WRIST_FLEXION if joint == "RC_x" else joint).setValue(state, float(value), False)
+    coordinates.get(MIDCARPAL).setValue(state, MIDCARPAL_RATIO * float(q[JOINTS.index("RC_x")]), False)
+    for name in muscles:
+        model.getMuscles().get(name).setActivation(state, 0.0)
+    model.equilibrateMuscles(state)
+    model.realizeDynamics(state)
+    return np.array([model.getMuscles().get(name).getPassiveFiberForceAlongTendon(state) for name in muscles])
+
+
+def check_passive(name: str, osim: Path, mapping: Path, folder: Path) -> bool:
+    """The passive path forces (add_passive_forces) against OpenSim's own muscles in equilibrium at
+    activation 0 with a rigid tendon (rigid_tendons), at the committed reference's postures every
+    CHECK_EVERY seconds; prints the largest difference and, for scale, the muscles' passive force with
+    DAS4's own compliant tendons. True where every muscle is within PASSIVE_TOLERANCE F_max."""
+    from master.paper import opensim_comparison
+
+    reference = opensim_comparison.load(name, folder)
+    phase = reference.time / CHECK_EVERY
+    postures = reference.q[np.abs(phase - np.round(phase)) < 1e-6]
+    rigid = das4_model(osim, mapping, {}, 1.0, passive=True)
+    rigid_tendons(rigid)
+    muscles = [rigid.getMuscles().get(i).getName() for i in range(rigid.getMuscles().getSize())]
+    fmax = np.array([rigid.getMuscles().get(m).getMaxIsometricForce() for m in muscles])
+    _, tension = passive_along(rigid, postures, muscles)
+    state = rigid.initSystem()
+    muscle = np.array([_equilibrium_passive(rigid, state, q, muscles) for q in postures])
+    compliant = das4_model(osim, mapping, {}, 1.0)
+    state = compliant.initSystem()
+    own = np.array([_equilibrium_passive(compliant, state, q, muscles) for q in postures])
+    error = np.abs(tension - muscle) / fmax
+    worst = np.unravel_index(np.argmax(error), error.shape)
+    print(f"{name}: {len(postures)} postures x {len(muscles)} muscles: passive path force against OpenSim's muscle "
+          f"with a rigid tendon: largest difference {error.max():.1e} F_max ({muscles[worst[1]]}, "
+          f"{np.abs(tension - muscle)[worst]:.3f} N), summed passive force {tension.sum(axis=1).min():.0f}-"
+          f"{tension.sum(axis=1).max():.0f} N (OpenSim's muscles {muscle.sum(axis=1).min():.0f}-"
+          f"{muscle.sum(axis=1).max():.0f} N; with DAS4's compliant tendons {own.sum(axis=1).min():.0f}-"
+          f"{own.sum(axis=1).max():.0f} N)")
+    return bool(error.max() <= PASSIVE_TOLERANCE)
 
 
 def _add_payload(model, parameters: dict) -> None:
@@ -314,7 +461,9 @@ def _at(labels: list[str], data: np.ndarray, times: np.ndarray, columns: list[st
 
 def _static_optimum(job: Task, folder: Path, model, name: str, reserve_torque: float) -> tuple:
     """OpenSim's StaticOptimization of the model (written to folder/NAME.osim) over the task: the
-    muscles' names, their activations and the reserve torques at the analysed samples [N m]."""
+    muscles' names, their activations, the reserve torques at the analysed samples [N m] and whether
+    OpenSim's optimizer found no solution there (its warning; the activations are then its last
+    iterate)."""
     import opensim
 
     model.printToXML(str(folder / f"{name}.osim"))
@@ -326,11 +475,20 @@ def _static_optimum(job: Task, folder: Path, model, name: str, reserve_torque: f
     so.setActivationExponent(2)
     so.setConvergenceCriterion(1e-8)
     so.setMaxIterations(1000)
-    _analyze(job, folder, so, name)
+    log = folder / f"{name}_so.log"
+    opensim.Logger.setLevelString("warn")
+    opensim.Logger.addFileSink(str(log))
+    try:
+        _analyze(job, folder, so, name)
+    finally:
+        opensim.Logger.removeFileSink()
+        opensim.Logger.setLevelString("error")
     labels, activation = _read_storage(folder / f"{name}_so_activation.sto")
     times = job.time[job.analysed]
     reserve = _at(labels, activation, times, [f"reserve_{j}" for j in JOINTS]) * reserve_torque
-    return muscles, _at(labels, activation, times, muscles), reserve
+    failed = [float(t) for t in re.findall(r"could not find a solution at time = ([0-9]+(?:\.[0-9]+)?)", log.read_text())]
+    unsolved = np.array([any(abs(t - f) < 1e-6 for f in failed) for t in times])
+    return muscles, _at(labels, activation, times, muscles), reserve, unsolved
 
 
 def _step(job: Task) -> int:
@@ -357,30 +515,51 @@ def _gh_reaction(job: Task, folder: Path, name: str) -> np.ndarray:
                [f"{GH_JOINT}_on_humerus_r_in_ground_f{a}" for a in "xyz"])
 
 
-def analyse(job: Task, osim: Path, mapping: Path, reserve_torque: float) -> dict:
+def analyse(job: Task, osim: Path, mapping: Path, reserve_torque: float, passive: bool = False) -> dict:
     """OpenSim's static optimum of DAS4 (activations, reserves, GH force) and of DAS4 lumped into the
-    model's elements (activations) at the task's analysed samples, and OpenSim's inverse dynamics."""
+    model's elements (activations) at the task's analysed samples, and OpenSim's inverse dynamics;
+    passive: with the muscles' passive fibre forces as path forces (add_passive_forces), whose
+    tensions and paths' lengths at the samples the result holds too."""
     import opensim
 
     _quiet(opensim)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        model = _prepare(job, folder, osim, mapping, reserve_torque)
-        muscles, u, reserve = _static_optimum(job, folder, model, "das4", reserve_torque)
+        model = _prepare(job, folder, osim, mapping, reserve_torque, passive)
+        muscles, u, reserve, unsolved = _static_optimum(job, folder, model, "das4", reserve_torque)
         gh = _gh_reaction(job, folder, "das4")
-        tau = _inverse_dynamics(job, folder, job.time[job.analysed])
-        lumped = das4_model(osim, mapping, job.parameters, reserve_torque, lumped=True)
-        elements, u_lumped, _ = _static_optimum(job, folder, lumped, "lumped", reserve_torque)
+        tau = _inverse_dynamics(job, folder, job.time[job.analysed], [m + PASSIVE_SUFFIX for m in muscles] if passive else [])
+        lumped = das4_model(osim, mapping, job.parameters, reserve_torque, lumped=True, passive=passive)
+        elements, u_lumped, _, unsolved_lumped = _static_optimum(job, folder, lumped, "lumped", reserve_torque)
     fmax = [model.getMuscles().get(i).getMaxIsometricForce() for i in range(len(muscles))]
-    return {"muscles": muscles, "fmax": fmax, "u": u, "reserve": reserve, "gh": gh @ C.T, "tau": tau,
-            "elements": elements, "u_lumped": u_lumped}
+    result = {"muscles": muscles, "fmax": fmax, "u": u, "reserve": reserve, "gh": gh @ C.T, "tau": tau,
+              "elements": elements, "u_lumped": u_lumped, "unsolved": unsolved, "unsolved_lumped": unsolved_lumped}
+    if passive:
+        result["length"], result["passive"] = passive_along(model, job.q[job.analysed], muscles)
+    return result
 
 
-def _prepare(job: Task, folder: Path, osim: Path, mapping: Path, reserve_torque: float):
+def passive_along(model, q: np.ndarray, muscles: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """The muscles' musculotendon lengths [m] and the tensions of their passive path forces [N] at the
+    postures q (samples x 12) of a model with passive path forces (samples x muscles each)."""
+    state = model.initSystem()
+    coordinates = model.getCoordinateSet()
+    lengths, tensions = [], []
+    for posture in q:
+        for joint, value in zip(JOINTS, posture):
+            coordinates.get(WRIST_FLEXION if joint == "RC_x" else joint).setValue(state, float(value), False)
+        coordinates.get(MIDCARPAL).setValue(state, MIDCARPAL_RATIO * float(posture[JOINTS.index("RC_x")]), False)
+        model.realizeDynamics(state)
+        lengths.append([model.getMuscles().get(name).getLength(state) for name in muscles])
+        tensions.append(passive_tensions(model, state, muscles))
+    return np.array(lengths), np.array(tensions)
+
+
+def _prepare(job: Task, folder: Path, osim: Path, mapping: Path, reserve_torque: float, passive: bool = False):
     """The motion and external loads files of the task in folder; DAS4 set up for it (das4_model)."""
     _write_storage(folder / "motion.mot", job.time, _motion_columns(job), "motion")
     _external_loads(job, folder)
-    return das4_model(osim, mapping, job.parameters, reserve_torque)
+    return das4_model(osim, mapping, job.parameters, reserve_torque, passive=passive)
 
 
 def inverse_dynamics(job: Task, osim: Path, mapping: Path) -> np.ndarray:
@@ -397,9 +576,10 @@ def inverse_dynamics(job: Task, osim: Path, mapping: Path) -> np.ndarray:
         return _inverse_dynamics(job, folder, job.time[job.analysed])
 
 
-def _inverse_dynamics(job: Task, folder: Path, times: np.ndarray) -> np.ndarray:
-    """OpenSim's inverse dynamics of the task without the muscles and reserves: the joint torques the
-    muscles must make (samples x 12) [N m], to check that both models carry the same loads."""
+def _inverse_dynamics(job: Task, folder: Path, times: np.ndarray, without: list[str] = ()) -> np.ndarray:
+    """OpenSim's inverse dynamics of the task without the muscles and reserves (nor the forces named
+    in ``without``): the joint torques the muscles must make (samples x 12) [N m], to check that both
+    models carry the same loads."""
     import opensim
 
     tool = opensim.InverseDynamicsTool()
@@ -409,7 +589,7 @@ def _inverse_dynamics(job: Task, folder: Path, times: np.ndarray) -> np.ndarray:
     tool.setExternalLoadsFileName(str(folder / "external_loads.xml"))
     tool.setLowpassCutoffFrequency(-1)
     excluded = opensim.ArrayStr()
-    for group in ("Muscles", "Actuators"):
+    for group in ("Muscles", "Actuators", *without):
         excluded.append(group)
     tool.setExcludedForces(excluded)
     tool.setResultsDir(str(folder))
@@ -435,7 +615,8 @@ def load_difference(job: Task, tau_opensim: np.ndarray) -> np.ndarray:
 
 
 def write(job: Task, reference: dict, path: Path) -> None:
-    """The task's inputs and OpenSim's results at the analysed samples."""
+    """The task's inputs and OpenSim's results at the analysed samples (with the passive path forces:
+    each muscle's musculotendon length and passive force too)."""
     k = job.analysed
     columns = {"time": job.time[k]}
     for name, values in (("q", job.q), ("qd", job.qd), ("qdd", job.qdd)):
@@ -443,15 +624,23 @@ def write(job: Task, reference: dict, path: Path) -> None:
     columns.update({f"wrench.{i + 1}": job.wrench[k, i] for i in range(6)})
     columns.update({f"gh.{a}": reference["gh"][:, i] for i, a in enumerate("xyz")})
     columns.update({f"reserve.{j}": reference["reserve"][:, i] for i, j in enumerate(JOINTS)})
+    columns.update({name: reference[name].astype(float) for name in ("unsolved", "unsolved_lumped")})
     columns.update({f"u.{m}": reference["u"][:, i] for i, m in enumerate(reference["muscles"])})
     columns.update({f"u_lumped.{m}": reference["u_lumped"][:, i] for i, m in enumerate(reference["elements"])})
+    for name in ("length", "passive"):
+        if name in reference:
+            columns.update({f"{name}.{m}": reference[name][:, i] for i, m in enumerate(reference["muscles"])})
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", newline="") as handle:
         handle.write(f"# OpenSim 4.6 StaticOptimization and JointReaction on DAS4 for scenarios/{job.name}.yaml; "
                      "written by fmu_sources/human/opensim_static_optimization.py, do not edit. q [rad], "
                      "qd [rad/s], qdd [rad/s^2], wrench on the hand at H_c (world; N, N m), gh: force of the "
                      "scapula on the humerus (world; N), reserve [N m], u: activation of each DAS4 muscle, "
-                     "u_lumped: of each element of DAS4 lumped into the human model's elements.\n")
+                     "u_lumped: of each element of DAS4 lumped into the human model's elements, unsolved "
+                     "(unsolved_lumped): 1 where OpenSim's optimizer found no solution (of u, u_lumped)"
+                     + ("; with each muscle's passive fibre force as a path force (--passive): length: its "
+                        "musculotendon length [m], passive: that force [N]" if "passive" in reference else "")
+                     + ".\n")
         writer = csv.writer(handle, lineterminator="\n")
         writer.writerow(list(columns))
         for row in np.column_stack(list(columns.values())):
@@ -523,6 +712,10 @@ def main(argv: list | None = None) -> int:
                         help="only this scenario (repeatable; default: both)")
     parser.add_argument("--moment-arms", action="store_true",
                         help="print DAS4's GH moment arms at the committed references' postures instead")
+    parser.add_argument("--passive", action="store_true",
+                        help="with the muscles' passive fibre forces as path forces (writes NAME_passive.csv)")
+    parser.add_argument("--check-passive", action="store_true",
+                        help="check the passive path forces against OpenSim's own muscles instead")
     args = parser.parse_args(argv)
     for path in (args.osim, args.mapping):
         if not path.is_file():
@@ -540,20 +733,23 @@ def main(argv: list | None = None) -> int:
         for name in args.scenario or SCENARIOS:
             print_moment_arms(name, args.osim, args.out)
         return 0
+    if args.check_passive:
+        return 0 if all(check_passive(name, args.osim, args.mapping, args.out) for name in args.scenario or SCENARIOS) else 1
     for name in args.scenario or SCENARIOS:
+        start = time.perf_counter()
         job = task(name, args.every)
-        reference = analyse(job, args.osim, args.mapping, RESERVE_TORQUE)
+        reference = analyse(job, args.osim, args.mapping, RESERVE_TORQUE, args.passive)
         if not np.isfinite(reference["u"]).all() or not np.isfinite(reference["gh"]).all():
             print(f"error: {name}: OpenSim gives non-finite values", file=sys.stderr)
             return 1
-        path = args.out / f"{name}.csv"
+        path = args.out / f"{name}{PASSIVE_SUFFIX if args.passive else ''}.csv"
         write(job, reference, path)
         write_muscles(reference, args.mapping, args.out / "muscles.csv")
         difference = np.abs(load_difference(job, reference["tau"]))
         print(f"{name}: {job.analysed.size} samples, largest reserve {np.abs(reference['reserve']).max():.2g} "
               f"N m; required torques of exocosim and OpenSim differ by {np.median(difference):.3f} N m "
               f"(median), {difference.max():.2f} N m (largest, {JOINTS[int(np.argmax(difference.max(axis=0)))]}); "
-              f"wrote {path}")
+              f"wrote {path} in {time.perf_counter() - start:.0f} s")
     return 0
 
 
