@@ -486,7 +486,8 @@ def _static_optimum(job: Task, folder: Path, model, name: str, reserve_torque: f
     labels, activation = _read_storage(folder / f"{name}_so_activation.sto")
     times = job.time[job.analysed]
     reserve = _at(labels, activation, times, [f"reserve_{j}" for j in JOINTS]) * reserve_torque
-    failed = [float(t) for t in re.findall(r"could not find a solution at time = ([0-9]+(?:\.[0-9]+)?)", log.read_text())]
+    failed = [float(t) for t in re.findall(r"could not find a solution at time = ([0-9]+(?:\.[0-9]+)?)",
+                                           log.read_text())]
     unsolved = np.array([any(abs(t - f) < 1e-6 for f in failed) for t in times])
     return muscles, _at(labels, activation, times, muscles), reserve, unsolved
 
@@ -528,7 +529,9 @@ def analyse(job: Task, osim: Path, mapping: Path, reserve_torque: float, passive
         model = _prepare(job, folder, osim, mapping, reserve_torque, passive)
         muscles, u, reserve, unsolved = _static_optimum(job, folder, model, "das4", reserve_torque)
         gh = _gh_reaction(job, folder, "das4")
-        tau = _inverse_dynamics(job, folder, job.time[job.analysed], [m + PASSIVE_SUFFIX for m in muscles] if passive else [])
+        if passive:   # the inverse dynamics without the passive path forces too
+            das4_model(osim, mapping, job.parameters, reserve_torque).printToXML(str(folder / "das4.osim"))
+        tau = _inverse_dynamics(job, folder, job.time[job.analysed])
         lumped = das4_model(osim, mapping, job.parameters, reserve_torque, lumped=True, passive=passive)
         elements, u_lumped, _, unsolved_lumped = _static_optimum(job, folder, lumped, "lumped", reserve_torque)
     fmax = [model.getMuscles().get(i).getMaxIsometricForce() for i in range(len(muscles))]
@@ -576,10 +579,9 @@ def inverse_dynamics(job: Task, osim: Path, mapping: Path) -> np.ndarray:
         return _inverse_dynamics(job, folder, job.time[job.analysed])
 
 
-def _inverse_dynamics(job: Task, folder: Path, times: np.ndarray, without: list[str] = ()) -> np.ndarray:
-    """OpenSim's inverse dynamics of the task without the muscles and reserves (nor the forces named
-    in ``without``): the joint torques the muscles must make (samples x 12) [N m], to check that both
-    models carry the same loads."""
+def _inverse_dynamics(job: Task, folder: Path, times: np.ndarray) -> np.ndarray:
+    """OpenSim's inverse dynamics of the task without the muscles and reserves: the joint torques the
+    muscles must make (samples x 12) [N m], to check that both models carry the same loads."""
     import opensim
 
     tool = opensim.InverseDynamicsTool()
@@ -589,7 +591,7 @@ def _inverse_dynamics(job: Task, folder: Path, times: np.ndarray, without: list[
     tool.setExternalLoadsFileName(str(folder / "external_loads.xml"))
     tool.setLowpassCutoffFrequency(-1)
     excluded = opensim.ArrayStr()
-    for group in ("Muscles", "Actuators", *without):
+    for group in ("Muscles", "Actuators"):
         excluded.append(group)
     tool.setExcludedForces(excluded)
     tool.setResultsDir(str(folder))
@@ -734,14 +736,20 @@ def main(argv: list | None = None) -> int:
             print_moment_arms(name, args.osim, args.out)
         return 0
     if args.check_passive:
-        return 0 if all(check_passive(name, args.osim, args.mapping, args.out) for name in args.scenario or SCENARIOS) else 1
+        checks = [check_passive(name, args.osim, args.mapping, args.out) for name in args.scenario or SCENARIOS]
+        return 0 if all(checks) else 1
     for name in args.scenario or SCENARIOS:
         start = time.perf_counter()
         job = task(name, args.every)
         reference = analyse(job, args.osim, args.mapping, RESERVE_TORQUE, args.passive)
-        if not np.isfinite(reference["u"]).all() or not np.isfinite(reference["gh"]).all():
-            print(f"error: {name}: OpenSim gives non-finite values", file=sys.stderr)
-            return 1
+        finite = np.isfinite(reference["u"]).all(axis=1) & np.isfinite(reference["gh"]).all(axis=1)
+        if not finite.all():
+            print(f"{name}: OpenSim gives non-finite values at t = "
+                  + ", ".join(f"{t:g}" for t in job.time[job.analysed][~finite]) + " s", file=sys.stderr)
+            if not args.passive or not finite.any():
+                return 1
+            # where OpenSim's optimizer gives up with the passive forces: kept as samples without a solution
+            reference["unsolved"] = reference["unsolved"] | ~finite
         path = args.out / f"{name}{PASSIVE_SUFFIX if args.passive else ''}.csv"
         write(job, reference, path)
         write_muscles(reference, args.mapping, args.out / "muscles.csv")

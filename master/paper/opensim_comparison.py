@@ -37,6 +37,7 @@ import numpy as np
 import pandas as pd
 
 import master.locations as locations
+import master.paper.muscle_groups as muscle_groups
 from master.cosim import scenario as scenario_file
 from master.paper import glenohumeral, static_optimization
 from master.paper.human_plant import HUMAN_MODEL, HumanPlant
@@ -63,6 +64,24 @@ class Reference:
     muscles: list[str]      # the DAS4 muscles
     element_of: list[str]   # the element each muscle is a source of
     fmax: np.ndarray        # the muscles' F_max [N]
+    passive: bool = False   # OpenSim's dynamics with DAS4's passive fibre forces (the --passive reference)
+    length: np.ndarray | None = None         # samples x muscles: musculotendon lengths [m] (passive only)
+    passive_force: np.ndarray | None = None  # samples x muscles: passive fibre force along the tendon [N]
+    unsolved: np.ndarray | None = None       # samples: where OpenSim's optimizer found no solution
+
+    def at(self, time: np.ndarray) -> Reference:
+        """The reference at some of its samples (those nearest to ``time``, which must be among them)."""
+        rows = np.array([int(np.argmin(np.abs(self.time - t))) for t in time])
+        if np.abs(self.time[rows] - time).max() > 1e-6:
+            raise ValueError(f"{self.name}: not all of the times are samples of the reference")
+
+        def pick(values):
+            return None if values is None else values[rows]
+
+        return replace(self, time=self.time[rows], q=self.q[rows], qd=self.qd[rows], qdd=self.qdd[rows],
+                       wrench=self.wrench[rows], gh=self.gh[rows], reserve=self.reserve[rows], u=self.u[rows],
+                       u_lumped=self.u_lumped.iloc[rows].reset_index(drop=True), length=pick(self.length),
+                       passive_force=pick(self.passive_force), unsolved=pick(self.unsolved))
 
     def element_activation(self, elements: list[str]) -> np.ndarray:
         """samples x elements: each element's sources' F_max-weighted mean activation."""
@@ -76,9 +95,15 @@ class Reference:
         return result
 
 
-def load(name: str, folder: Path = REFERENCE_DIR) -> Reference:
-    """The committed reference of scenario ``name``."""
-    frame = pd.read_csv(folder / f"{name}.csv", comment="#")
+PASSIVE = "_passive"   # the file name's suffix of the references with passive fibre forces
+
+
+def load(name: str, folder: Path = REFERENCE_DIR, passive: bool = False) -> Reference:
+    """The committed reference of scenario ``name``: OpenSim's StaticOptimization as OpenSim defines
+    it, without passive fibre force, or (passive) with each DAS4 muscle's passive fibre force as a
+    path force in the dynamics (fmu_sources/human/opensim_static_optimization.py --passive). Samples
+    at which OpenSim gives non-finite activations or GH force are left out."""
+    frame = pd.read_csv(folder / f"{name}{PASSIVE if passive else ''}.csv", comment="#")
     with open(folder / "muscles.csv", newline="") as handle:
         rows = list(csv.DictReader(line for line in handle if not line.startswith("#")))
 
@@ -87,12 +112,18 @@ def load(name: str, folder: Path = REFERENCE_DIR) -> Reference:
 
     muscles = [c[2:] for c in frame.columns if c.startswith("u.")]
     by_name = {row["muscle"]: row for row in rows}
+    # where OpenSim's optimizer gives up it may leave non-finite values: those samples are left out
+    frame = frame[np.isfinite(frame.drop(columns=[c for c in frame.columns if not c.startswith(("u", "gh."))]))
+                  .all(axis=1)].reset_index(drop=True)
     return Reference(name=name, time=frame["time"].to_numpy(), q=block("q"), qd=block("qd"), qdd=block("qdd"),
                      wrench=block("wrench"), gh=block("gh"), reserve=block("reserve"), u=block("u"),
                      u_lumped=frame[[c for c in frame.columns if c.startswith("u_lumped.")]].rename(
                          columns=lambda c: c.split(".", 1)[1]),
                      muscles=muscles, element_of=[by_name[m]["element"] for m in muscles],
-                     fmax=np.array([float(by_name[m]["fmax"]) for m in muscles]))
+                     fmax=np.array([float(by_name[m]["fmax"]) for m in muscles]), passive=passive,
+                     length=block("length") if passive else None,
+                     passive_force=block("passive") if passive else None,
+                     unsolved=frame["unsolved"].to_numpy() > 0 if "unsolved" in frame else None)
 
 
 def human_parameters(name: str) -> dict:
@@ -135,6 +166,7 @@ class Comparison:
     xi_opensim: np.ndarray    # [s], DAS4's muscles grouped into the elements
     xi_active: np.ndarray     # [s], exocosim's static optimum without passive force (as OpenSim's)
     xi_lumped: np.ndarray     # [s], OpenSim's static optimum of DAS4 lumped into the elements
+    passive: bool = False     # OpenSim's side with DAS4's passive fibre forces (Reference.passive)
 
     @property
     def correlation(self) -> float:
@@ -143,13 +175,24 @@ class Comparison:
 
     def correlations(self) -> dict[str, float]:
         """The correlation of ξ across the elements of each pair that tells a cause apart: the
-        lumping (OpenSim lumped against OpenSim), the rest of the model (exocosim without passive
-        force against OpenSim lumped), the passive force (exocosim against exocosim without it)."""
+        lumping (OpenSim lumped against OpenSim), the rest of the model (exocosim against OpenSim
+        lumped, without passive force on both sides where OpenSim has none), the passive force
+        (exocosim against exocosim without it)."""
+        if self.passive:
+            return {"exocosim / OpenSim": self.correlation,
+                    "OpenSim lumped / OpenSim": _pearson(self.xi_lumped, self.xi_opensim),
+                    "exocosim / OpenSim lumped": _pearson(self.xi_exocosim, self.xi_lumped),
+                    "exocosim / exocosim active": _pearson(self.xi_exocosim, self.xi_active)}
         return {"exocosim / OpenSim": self.correlation,
                 "OpenSim lumped / OpenSim": _pearson(self.xi_lumped, self.xi_opensim),
                 "exocosim active / OpenSim lumped": _pearson(self.xi_active, self.xi_lumped),
                 "exocosim active / OpenSim": _pearson(self.xi_active, self.xi_opensim),
                 "exocosim / exocosim active": _pearson(self.xi_exocosim, self.xi_active)}
+
+    @property
+    def steps(self) -> dict[str, tuple[str, str]]:
+        """The steps from exocosim's static optimum to OpenSim's that causes() weighs."""
+        return CAUSES_PASSIVE if self.passive else CAUSES
 
     def table(self) -> pd.DataFrame:
         """One row per element: both ξ, their ranks and their difference."""
@@ -174,7 +217,7 @@ def compare(reference: Reference, model: Path = HUMAN_MODEL) -> Comparison:
 
     return Comparison(reference.name, names, optimum.effort(), effort(reference.element_activation(names)),
                       exocosim_optimum(reference, passive=False, model=model).effort(),
-                      effort(reference.u_lumped[names].to_numpy()))
+                      effort(reference.u_lumped[names].to_numpy()), reference.passive)
 
 
 def passive_causes(reference: Reference, elements: list[tuple[str, ...]], model: Path = HUMAN_MODEL) -> list[float]:
@@ -217,7 +260,8 @@ class GhComparison:
     inertial: np.ndarray                # samples x 3: the model's GH force without muscle force [N]
     muscle_force: dict[str, np.ndarray]  # per side the model computes: summed element force [N]
     elements: list[str]
-    shift: np.ndarray   # per element: its part of GH_ACTIVE - GH_GEOMETRY along OpenSim's force, mean [N]
+    shift: np.ndarray   # per element: its part of like - GH_GEOMETRY along OpenSim's force, mean [N]
+    like: str           # the side whose problem is OpenSim's: GH_ACTIVE, or GH_MODEL with passive force
 
     def agreement(self, side: str) -> tuple[np.ndarray, np.ndarray]:
         """Per sample: relative magnitude difference and angle [deg] of side against OpenSim."""
@@ -249,8 +293,10 @@ def compare_gh(reference: Reference, run_gh: np.ndarray | None = None, model: Pa
     and with it; of the model's joint reaction loaded with OpenSim's activations (DAS4's grouped into
     the elements, F_max-weighted, and those of DAS4 lumped in OpenSim) at the elements' active force,
     which leaves only the geometry and the loads to differ; and of the run's controller (``run_gh``,
-    the FMU's F_GH at the reference's samples), where given. model: the human MJCF model (default:
-    the FMU's own)."""
+    the FMU's F_GH at the reference's samples), where given. Against a reference with DAS4's passive
+    fibre forces (Reference.passive) the static optimum with passive force is the like of OpenSim's
+    and OpenSim's activations load the elements with their passive force too. model: the human MJCF
+    model (default: the FMU's own)."""
     plant = HumanPlant(human_parameters(reference.name), model=model)
     motion = (reference.q, reference.qd, reference.qdd, reference.wrench)
     states = plant.along(*motion)
@@ -261,8 +307,8 @@ def compare_gh(reference: Reference, run_gh: np.ndarray | None = None, model: Pa
         activations[label] = (static_optimization.optimize(plant, reference.time, reference.q, reference.qd,
                                                             reference.wrench, qdd=reference.qdd, passive=passive).u,
                               passive)
-    activations[GH_GEOMETRY] = reference.element_activation(names), False
-    activations[GH_LUMPED] = reference.u_lumped[names].to_numpy(), False
+    activations[GH_GEOMETRY] = reference.element_activation(names), reference.passive
+    activations[GH_LUMPED] = reference.u_lumped[names].to_numpy(), reference.passive
     sides, muscle_force, forces = {}, {}, {}
     for label, (u, passive) in activations.items():
         capacity = [states.capacity.sample(k) for k in range(len(reference.time))]
@@ -274,11 +320,12 @@ def compare_gh(reference: Reference, run_gh: np.ndarray | None = None, model: Pa
     if run_gh is not None:
         sides[GH_CONTROLLER] = np.asarray(run_gh, float)
     # F_GH = base - pull^T F: each element's share of the difference, along OpenSim's force
+    like = GH_MODEL if reference.passive else GH_ACTIVE
     direction = reference.gh / np.linalg.norm(reference.gh, axis=1, keepdims=True)
     along = np.einsum("kmi,ki->km", reaction.pull, direction)
-    shift = (-along * (forces[GH_ACTIVE] - forces[GH_GEOMETRY])).mean(axis=0)
+    shift = (-along * (forces[like] - forces[GH_GEOMETRY])).mean(axis=0)
     return GhComparison(reference.name, reference.time, reference.gh, sides, reaction.base, muscle_force,
-                        names, shift)
+                        names, shift, like)
 
 
 def gh_table(comparisons: list[GhComparison]) -> str:
@@ -306,53 +353,117 @@ def gh_table(comparisons: list[GhComparison]) -> str:
         notes.append(f"- {LABELS.get(c.name, c.name)}: OpenSim's GH force {opensim.min():.0f}-{opensim.max():.0f} N; "
                      f"the model's without muscle force {inertial.min():.0f}-{inertial.max():.0f} N; the muscles' "
                      f"part (mean) OpenSim {c.muscle_part(OPENSIM).mean():.0f} N, under OpenSim's activations "
-                     f"{c.muscle_part(GH_GEOMETRY).mean():.0f} N, static optimum without passive force "
-                     f"{c.muscle_part(GH_ACTIVE).mean():.0f} N; summed element force (mean) under OpenSim's "
-                     f"activations {c.muscle_force[GH_GEOMETRY].mean():.0f} N, static optimum without passive "
-                     f"force {c.muscle_force[GH_ACTIVE].mean():.0f} N; the elements that move the static "
-                     f"optimum's GH force from that under OpenSim's activations most (along OpenSim's, mean): "
+                     f"{c.muscle_part(GH_GEOMETRY).mean():.0f} N, {c.like} "
+                     f"{c.muscle_part(c.like).mean():.0f} N; summed element force (mean) under OpenSim's "
+                     f"activations {c.muscle_force[GH_GEOMETRY].mean():.0f} N, {c.like} "
+                     f"{c.muscle_force[c.like].mean():.0f} N; the elements that move the {c.like}'s GH force "
+                     f"from that under OpenSim's activations most (along OpenSim's, mean): "
                      + ", ".join(f"{c.elements[i]} {c.shift[i]:+.0f} N" for i in np.argsort(-np.abs(c.shift))[:SHIFTS]))
     return "\n".join(lines) + "\n\n" + "\n".join(notes)
 
 
 CAUSES = {"passive force": ("xi_exocosim", "xi_active"), "curves, paths": ("xi_active", "xi_lumped"),
           "lumping, parameters": ("xi_lumped", "xi_opensim")}
+# with OpenSim's passive fibre forces, exocosim's static optimum is like OpenSim's lumped one
+CAUSES_PASSIVE = {"curves, paths": ("xi_exocosim", "xi_lumped"), "lumping, parameters": ("xi_lumped", "xi_opensim")}
 NOTABLE = 0.1   # [s]: a difference of ξ below this is not given a cause
 
 
-def causes(table: pd.DataFrame) -> list[str]:
+def causes(table: pd.DataFrame, steps: dict[str, tuple[str, str]] = CAUSES) -> list[str]:
     """Per element: the step of exocosim -> exocosim without passive force -> OpenSim on DAS4 lumped
-    into the elements -> OpenSim on DAS4 that changes ξ most, where ξ differs by NOTABLE or more."""
-    steps = np.column_stack([table[a] - table[b] for a, b in CAUSES.values()])
-    largest = np.argmax(np.abs(steps), axis=1)
-    return [list(CAUSES)[k] if abs(d) >= NOTABLE else "" for k, d in zip(largest, table["difference"])]
+    into the elements -> OpenSim on DAS4 (or those of ``steps``) that changes ξ most, where ξ differs
+    by NOTABLE or more."""
+    change = np.column_stack([table[a] - table[b] for a, b in steps.values()])
+    largest = np.argmax(np.abs(change), axis=1)
+    return [list(steps)[k] if abs(d) >= NOTABLE else "" for k, d in zip(largest, table["difference"])]
 
 
 def markdown(comparisons: list[Comparison]) -> str:
     """The per-element table of docs/human_model.md: for each scenario, ξ of exocosim's static
     optimum and of OpenSim's (ranks in brackets), of exocosim's without passive force and of OpenSim's
     on DAS4 lumped into the elements, and the step that changes ξ most."""
-    cells = " exocosim (rank) | OpenSim (rank) | exocosim active | OpenSim lumped | cause |"
+    passive = comparisons[0].passive
+    cells = (" exocosim (rank) | OpenSim (rank) |" + ("" if passive else " exocosim active |")
+             + " OpenSim lumped | cause |")
     header = "| element |" + cells * len(comparisons)
-    lines = [header, "|---|" + "---|---|---|---|---|" * len(comparisons)]
+    lines = [header, "|---|" + "---|" * (cells.count("|") * len(comparisons))]
     tables = [c.table() for c in comparisons]
-    reasons = [causes(t) for t in tables]
+    reasons = [causes(t, c.steps) for t, c in zip(tables, comparisons)]
     for i, element in enumerate(comparisons[0].elements):
         row = "".join(f" {t.xi_exocosim[i]:.2f} ({t.rank_exocosim[i]}) | {t.xi_opensim[i]:.2f} ({t.rank_opensim[i]}) |"
-                      f" {t.xi_active[i]:.2f} | {t.xi_lumped[i]:.2f} | {r[i]} |" for t, r in zip(tables, reasons))
+                      + ("" if passive else f" {t.xi_active[i]:.2f} |") + f" {t.xi_lumped[i]:.2f} | {r[i]} |"
+                      for t, r in zip(tables, reasons))
         lines.append(f"| {element} |{row}")
     return "\n".join(lines)
 
 
-def correlation_table(comparisons: list[Comparison]) -> str:
-    """The correlations of ξ across the elements that tell the causes apart, one column per scenario."""
+def correlation_table(comparisons: list[Comparison], without: list[Comparison] | None = None) -> str:
+    """The correlations of ξ across the elements that tell the causes apart, one column per scenario.
+    without: the same scenarios against OpenSim's StaticOptimization without passive fibre force,
+    where ``comparisons`` are against OpenSim's with it: their correlation is the second line, and
+    OpenSim's with against without passive force a further one."""
     header = "| correlation of ξ across the 42 elements |" + "".join(f" {LABELS.get(c.name, c.name)} |"
                                                                  for c in comparisons)
     lines = [header, "|---|" + "---|" * len(comparisons)]
     pairs = [c.correlations() for c in comparisons]
+    if without:
+        for p, c, w in zip(pairs, comparisons, without):
+            p["exocosim / OpenSim without passive force"] = w.correlation
+            p["OpenSim / OpenSim without passive force"] = _pearson(c.xi_opensim, w.xi_opensim)
+        order = ["exocosim / OpenSim", "exocosim / OpenSim without passive force"]
+        pairs = [{k: p[k] for k in order + [k for k in p if k not in order]} for p in pairs]
     for pair in pairs[0]:
         lines.append(f"| {pair} |" + "".join(f" {p[pair]:.3f} |" for p in pairs))
     return "\n".join(lines)
+
+
+def passive_notes(references: dict[str, Reference], model: Path = HUMAN_MODEL) -> str:
+    """Per scenario of the references with passive fibre forces: their samples, where OpenSim's
+    optimizer found no solution, the reserves both static optima need, the passive forces summed
+    over DAS4's muscles and over the model's elements."""
+    lines = []
+    for name, reference in references.items():
+        plant = HumanPlant(human_parameters(name), model=model)
+        states = plant.along(reference.q, reference.qd, reference.qdd, reference.wrench)
+        optimum = exocosim_optimum(reference, model=model)
+        opensim = np.abs(reference.reserve).max(axis=0)
+        ours = np.abs(optimum.reserve).max(axis=0)
+        unsolved = reference.unsolved if reference.unsolved is not None else np.zeros(len(reference.time), bool)
+        lines.append(f"- {LABELS.get(name, name)}: {len(reference.time)} samples (every "
+                     f"{np.median(np.diff(reference.time)):g} s), OpenSim's optimizer without a solution at "
+                     f"{int(unsolved.sum())}; largest reserve OpenSim {opensim.max():.2f} N m "
+                     f"({plant.joint_names[int(np.argmax(opensim))]}), exocosim {ours.max():.2f} N m "
+                     f"({plant.joint_names[int(np.argmax(ours))]}); passive force summed over DAS4's muscles "
+                     f"{reference.passive_force.sum(axis=1).min():.0f}-"
+                     f"{reference.passive_force.sum(axis=1).max():.0f} N, "
+                     f"over the model's elements {np.clip(states.capacity.passive, 0, None).sum(axis=1).min():.0f}-"
+                     f"{np.clip(states.capacity.passive, 0, None).sum(axis=1).max():.0f} N")
+        das4, times = das4_passive_torque(reference)
+        rows = [int(np.argmin(np.abs(reference.time - t))) for t in times]
+        model_torque = np.einsum("kmj,km->kj", states.J_M[rows], states.capacity.passive[rows])
+        girdle = [j for j, joint in enumerate(plant.joint_names) if joint.startswith(("SC_", "AC_"))]
+        lines.append("  passive joint torque at the girdle (mean over the samples), DAS4 / the model: " + ", ".join(
+            f"{plant.joint_names[j]} {das4[:, j].mean():+.1f} / {model_torque[:, j].mean():+.1f}" for j in girdle)
+            + " N m")
+    return "\n".join(lines)
+
+
+def das4_passive_torque(reference: Reference) -> tuple[np.ndarray, np.ndarray]:
+    """DAS4's passive joint torques, sum_i F_P,i r_i (samples x 12) [N m], at the reference's samples
+    for which fmu_sources/human/opensim_groups.csv holds DAS4's moment arms r = -dl/dq, and those
+    samples' times: the passive forces of a reference with them (Reference.passive)."""
+    groups = pd.read_csv(muscle_groups.GROUPS_CSV, comment="#")
+    groups = groups[groups.scenario == reference.name]
+    arms = [c for c in groups.columns if c.startswith("r_")]
+    times, torques = [], []
+    for time, rows in groups.groupby("time"):
+        k = int(np.argmin(np.abs(reference.time - time)))
+        if abs(reference.time[k] - time) > 1e-6:
+            continue
+        r = rows.set_index("muscle").loc[reference.muscles, arms].to_numpy()
+        torques.append(reference.passive_force[k] @ r)
+        times.append(time)
+    return np.array(torques), np.array(times)
 
 
 # The elements of the muscles EMG studies of arm-support devices record (docs/human_model.md) and of
@@ -361,15 +472,19 @@ EMG_ELEMENTS = ("delt_ant", "delt_mid", "trap_upper", "tric_lat", "tric_long", "
                 "infra_lower", "ter_min", "serr_ant_lower", "coracobr", "bic_short")
 
 
-def emg_table(comparisons: dict[str, Comparison], controller: dict[str, np.ndarray] | None = None) -> str:
+def emg_table(comparisons: dict[str, Comparison], controller: dict[str, np.ndarray] | None = None,
+              passive: dict[str, Comparison] | None = None) -> str:
     """ξ with / without the exoskeleton and its change [%] of the EMG-recorded and most loaded
     elements: exocosim's static optimum, the controller (its ξ at the end of each run, where given:
-    scenario name -> ξ per element) and OpenSim's static optimum on DAS4."""
+    scenario name -> ξ per element) and OpenSim's static optimum on DAS4 (and, where given, that
+    with DAS4's passive fibre forces: ``passive``, scenario name -> comparison)."""
     with_, without = (comparisons[name] for name in SCENARIOS)
     sides = [("static optimum", with_.xi_exocosim, without.xi_exocosim)]
     if controller:
         sides.append(("controller", controller[SCENARIOS[0]], controller[SCENARIOS[1]]))
     sides.append(("OpenSim DAS4", with_.xi_opensim, without.xi_opensim))
+    if passive:
+        sides.append(("OpenSim DAS4 with passive force", *(passive[name].xi_opensim for name in SCENARIOS)))
     lines = ["| element |" + "".join(f" {name}: with / without [s] (change) |" for name, _, _ in sides),
              "|---|" + "---|" * len(sides)]
     for element in EMG_ELEMENTS:
@@ -416,24 +531,50 @@ def main(argv: list[str] | None = None) -> None:
         print(f"error: {args.model} not found", file=sys.stderr)
         raise SystemExit(2)
     comparisons = {name: compare(load(name), args.model) for name in SCENARIOS}
+    passive_references = {name: load(name, passive=True) for name in SCENARIOS}
+    passive = {name: compare(reference, args.model) for name, reference in passive_references.items()}
+    # OpenSim's StaticOptimization without passive force at the samples of the one with it
+    matched = {name: compare(load(name).at(reference.time), args.model)
+               for name, reference in passive_references.items()}
     controller, run_gh = None, dict.fromkeys(SCENARIOS)
     if args.runs:
         runs = {name: results.load(path) for name, path in zip(SCENARIOS, args.runs)}
         controller = {name: run.vector(f"{static_optimization.HUMAN}.xi")[-1] for name, run in runs.items()}
         run_gh = {name: _at_samples(run, f"{static_optimization.HUMAN}.F_GH", load(name).time)
                   for name, run in runs.items()}
+    print("Like with like: OpenSim's StaticOptimization with DAS4's passive fibre forces in its dynamics")
+    print()
+    print(correlation_table(list(passive.values()), list(matched.values())))
+    print()
+    print(passive_notes(passive_references, args.model))
+    print()
+    print(markdown(list(passive.values())))
+    print()
+    print(gh_table([compare_gh(reference, _at_samples_of(run_gh[name], load(name).time, reference.time), args.model)
+                    for name, reference in passive_references.items()]))
+    print()
+    print("OpenSim's StaticOptimization as OpenSim defines it (no passive fibre force)")
+    print()
     print(correlation_table(list(comparisons.values())))
     print()
     print(markdown(list(comparisons.values())))
     print()
-    print(emg_table(comparisons, controller))
+    print(emg_table(comparisons, controller, passive))
     print()
     print(gh_table([compare_gh(load(name), run_gh[name], args.model) for name in SCENARIOS]))
     if args.passive_causes:
         print()
         print(passive_table(args.model))
     for name in SCENARIOS:
-        print(f"{name}: OpenSim's largest reserve {np.abs(load(name).reserve).max():.1e} N m")
+        print(f"{name}: OpenSim's largest reserve {np.abs(load(name).reserve).max():.1e} N m, "
+              f"with passive force {np.abs(load(name, passive=True).reserve).max():.1e} N m")
+
+
+def _at_samples_of(values: np.ndarray | None, time: np.ndarray, times: np.ndarray) -> np.ndarray | None:
+    """Rows of values (one per sample of ``time``) at the nearest samples to ``times``."""
+    if values is None:
+        return None
+    return values[[int(np.argmin(np.abs(time - t))) for t in times]]
 
 
 def _at_samples(run, name: str, times: np.ndarray) -> np.ndarray:

@@ -24,6 +24,25 @@ def comparisons(references) -> dict:
     return {name: oc.compare(reference) for name, reference in references.items()}
 
 
+@pytest.fixture(scope="module")
+def passive_references() -> dict:
+    return {name: oc.load(name, passive=True) for name in oc.SCENARIOS}
+
+
+@pytest.fixture(scope="module")
+def passive_comparisons(passive_references) -> dict:
+    return {name: oc.compare(reference) for name, reference in passive_references.items()}
+
+
+def test_a_reference_at_some_of_its_samples_keeps_them_and_refuses_others(references):
+    reference = references["drilling"]
+    part = reference.at(reference.time[[0, 10, 20]])
+    np.testing.assert_array_equal(part.u, reference.u[[0, 10, 20]])
+    np.testing.assert_array_equal(part.u_lumped.to_numpy(), reference.u_lumped.to_numpy()[[0, 10, 20]])
+    with pytest.raises(ValueError, match="not all of the times"):
+        reference.at(np.array([0.05]))
+
+
 def test_each_element_carries_the_fmax_of_the_das4_muscles_it_stands_for(references):
     plant = HumanPlant()
     reference = references["drilling"]
@@ -62,13 +81,46 @@ def test_effort_correlates_with_opensims_without_the_exoskeleton(comparisons):
     assert comparisons["drilling_without_exoskeleton"].correlation >= TARGET
 
 
-@pytest.mark.xfail(strict=True, reason="the passive forces of the scapula's muscles (serratus anterior, "
-                   "levator scapulae, rhomboids: DAS4's curve, no more than DAS4's own groups give), which "
-                   "OpenSim's StaticOptimization leaves out, dominate the girdle's pattern with the exoskeleton, "
-                   "where the active torques are small: without passive force the model correlates 0.89 with "
-                   "OpenSim (docs/human_model.md)")
-def test_effort_correlates_with_opensims_with_the_exoskeleton(comparisons):
-    assert comparisons["drilling"].correlation >= TARGET
+@pytest.mark.xfail(strict=True, reason="like with like, OpenSim's StaticOptimization with DAS4's passive fibre "
+                   "forces in its dynamics: 0.56 with, 0.71 without the exoskeleton (against OpenSim's without "
+                   "them 0.11 and 0.93). DAS4's 143 muscles pull the girdle passively 2.4-3.2 times as hard as the "
+                   "model's 42 elements (SC_y, SC_z, AC_y); OpenSim's optimizer finds no solution at any sample, "
+                   "saturates 4-40 muscles and needs girdle reserves up to 7.5 N m. On DAS4 lumped into the "
+                   "elements with their passive forces OpenSim agrees with the model to 0.996 (docs/human_model.md)")
+@pytest.mark.parametrize("name", oc.SCENARIOS)
+def test_effort_correlates_with_opensims_with_the_passive_forces(passive_comparisons, name):
+    # like with like: both static optima with the muscles' passive fibre forces
+    assert passive_comparisons[name].correlation >= TARGET
+
+
+def test_without_passive_force_in_opensim_the_exoskeletons_gap_is_the_passive_force(comparisons):
+    # OpenSim's StaticOptimization as OpenSim defines it has no passive fibre force: with the
+    # exoskeleton the model's passive forces set its pattern (0.11), without them it is OpenSim's
+    assert comparisons["drilling"].correlation < 0.5
+    assert comparisons["drilling"].correlations()["exocosim active / OpenSim"] > 0.85
+
+
+@pytest.mark.parametrize("name", oc.SCENARIOS)
+def test_the_model_recruits_as_das4_lumped_with_its_passive_forces_in_opensim(passive_comparisons, name):
+    # the same problem (passive fibre forces in the dynamics) on DAS4 reduced to the model's 42
+    # elements in OpenSim: what is left between the two is the conversion to MuJoCo and the curves
+    assert passive_comparisons[name].correlations()["exocosim / OpenSim lumped"] >= TARGET
+
+
+@pytest.mark.parametrize("name", oc.SCENARIOS)
+def test_das4s_muscles_pull_the_girdle_passively_harder_than_the_models_elements(passive_references, name):
+    # the cause the expected failure above names: DAS4's passive joint torques at the girdle (its
+    # muscles' passive forces in OpenSim times their moment arms) against the model's at the same
+    # samples, for the sterno- and acromioclavicular joints the scapular muscles cross most
+    reference = passive_references[name]
+    das4, times = oc.das4_passive_torque(reference)
+    plant = HumanPlant(oc.human_parameters(name))
+    ours = reference.at(times)
+    states = plant.along(ours.q, ours.qd, ours.qdd, ours.wrench)
+    model = np.einsum("kmj,km->kj", states.J_M, states.capacity.passive)
+    for joint in ("SC_y", "SC_z", "AC_y"):
+        j = plant.joint_names.index(joint)
+        assert np.abs(das4[:, j].mean()) > 2 * np.abs(model[:, j].mean())
 
 
 @pytest.mark.parametrize("name", oc.SCENARIOS)
