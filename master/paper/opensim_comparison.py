@@ -15,6 +15,10 @@ JointReaction at the glenohumeral joint. This module recomputes exocosim's own s
 - two intermediate sides tell the causes apart (:meth:`Comparison.correlations`, :func:`causes`):
   exocosim's static optimum without passive force (OpenSim's StaticOptimization has none) and
   OpenSim's on DAS4 lumped into the model's elements;
+- like with like (:func:`load` with ``passive=True``): against OpenSim's StaticOptimization with each
+  DAS4 muscle's passive fibre force as a path force in its dynamics (NAME_passive.csv, every 1 s),
+  exocosim's static optimum with its passive force; :func:`passive_notes` and
+  :func:`das4_passive_torque` give the passive forces and girdle torques of both;
 - the glenohumeral force (:func:`compare_gh`): OpenSim's JointReaction against exocosim's F_GH
   (master/paper/glenohumeral.py) at the same samples, both the force of the scapula on the humerus in
   the world frame, of exocosim's static optimum without passive force (the like of OpenSim's), with
@@ -356,7 +360,7 @@ def gh_table(comparisons: list[GhComparison]) -> str:
                      f"{c.muscle_part(GH_GEOMETRY).mean():.0f} N, {c.like} "
                      f"{c.muscle_part(c.like).mean():.0f} N; summed element force (mean) under OpenSim's "
                      f"activations {c.muscle_force[GH_GEOMETRY].mean():.0f} N, {c.like} "
-                     f"{c.muscle_force[c.like].mean():.0f} N; the elements that move the {c.like}'s GH force "
+                     f"{c.muscle_force[c.like].mean():.0f} N; the elements that move the GH force of the {c.like} "
                      f"from that under OpenSim's activations most (along OpenSim's, mean): "
                      + ", ".join(f"{c.elements[i]} {c.shift[i]:+.0f} N" for i in np.argsort(-np.abs(c.shift))[:SHIFTS]))
     return "\n".join(lines) + "\n\n" + "\n".join(notes)
