@@ -297,13 +297,19 @@ def rigid_tendons(model) -> None:
         curve.setValueAsObject(stiff)
 
 
-def _equilibrium_passive(model, state, q: np.ndarray, muscles: list[str]) -> np.ndarray:
-    """OpenSim's own passive fibre force along the tendon of each muscle, in equilibrium at
-    activation 0 at the posture q [N]."""
+def _pose(model, state, q: np.ndarray) -> None:
+    """DAS4's coordinates at the human model's 12 joint angles q, the midcarpal coordinate at the
+    share of the wrist flexion DAS4's coupler gives it."""
     coordinates = model.getCoordinateSet()
     for joint, value in zip(JOINTS, q):
         coordinates.get(WRIST_FLEXION if joint == "RC_x" else joint).setValue(state, float(value), False)
     coordinates.get(MIDCARPAL).setValue(state, MIDCARPAL_RATIO * float(q[JOINTS.index("RC_x")]), False)
+
+
+def _equilibrium_passive(model, state, q: np.ndarray, muscles: list[str]) -> np.ndarray:
+    """OpenSim's own passive fibre force along the tendon of each muscle, in equilibrium at
+    activation 0 at the posture q [N]."""
+    _pose(model, state, q)
     for name in muscles:
         model.getMuscles().get(name).setActivation(state, 0.0)
     model.equilibrateMuscles(state)
@@ -546,12 +552,9 @@ def passive_along(model, q: np.ndarray, muscles: list[str]) -> tuple[np.ndarray,
     """The muscles' musculotendon lengths [m] and the tensions of their passive path forces [N] at the
     postures q (samples x 12) of a model with passive path forces (samples x muscles each)."""
     state = model.initSystem()
-    coordinates = model.getCoordinateSet()
     lengths, tensions = [], []
     for posture in q:
-        for joint, value in zip(JOINTS, posture):
-            coordinates.get(WRIST_FLEXION if joint == "RC_x" else joint).setValue(state, float(value), False)
-        coordinates.get(MIDCARPAL).setValue(state, MIDCARPAL_RATIO * float(posture[JOINTS.index("RC_x")]), False)
+        _pose(model, state, posture)
         model.realizeDynamics(state)
         lengths.append([model.getMuscles().get(name).getLength(state) for name in muscles])
         tensions.append(passive_tensions(model, state, muscles))
@@ -684,10 +687,8 @@ def print_moment_arms(name: str, osim: Path, folder: Path) -> None:
     _quiet(opensim)
     model = opensim.Model(str(osim))
     state = model.initSystem()
+    _pose(model, state, q)
     coordinates = model.getCoordinateSet()
-    for joint, value in zip(JOINTS, q):
-        coordinates.get(WRIST_FLEXION if joint == "RC_x" else joint).setValue(state, value, False)
-    coordinates.get(MIDCARPAL).setValue(state, MIDCARPAL_RATIO * q[JOINTS.index("RC_x")], False)
     model.realizePosition(state)
     print(f"{name}, t = {reference.time[0]:g} s: required GH torque "
           + ", ".join(f"{c} {t:.1f}" for c, t in zip(GH_COORDINATES, required)) + " N m")
