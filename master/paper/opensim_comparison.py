@@ -41,12 +41,13 @@ import numpy as np
 import pandas as pd
 
 import master.locations as locations
-import master.paper.muscle_groups as muscle_groups
 from master.cosim import scenario as scenario_file
 from master.paper import glenohumeral, static_optimization
 from master.paper.human_plant import HUMAN_MODEL, HumanPlant
 
 REFERENCE_DIR = locations.fmu_sources() / "human" / "opensim_static_optimization"
+# DAS4's moment arms at the references' postures one a second (master/paper/muscle_groups.py reads it too)
+GROUPS_CSV = locations.fmu_sources() / "human" / "opensim_groups.csv"
 SCENARIOS = ("drilling", "drilling_without_exoskeleton")
 LABELS = {"drilling": "with the exoskeleton", "drilling_without_exoskeleton": "without the exoskeleton"}
 
@@ -456,7 +457,7 @@ def das4_passive_torque(reference: Reference) -> tuple[np.ndarray, np.ndarray]:
     """DAS4's passive joint torques, sum_i F_P,i r_i (samples x 12) [N m], at the reference's samples
     for which fmu_sources/human/opensim_groups.csv holds DAS4's moment arms r = -dl/dq, and those
     samples' times: the passive forces of a reference with them (Reference.passive)."""
-    groups = pd.read_csv(muscle_groups.GROUPS_CSV, comment="#")
+    groups = pd.read_csv(GROUPS_CSV, comment="#")
     groups = groups[groups.scenario == reference.name]
     arms = [c for c in groups.columns if c.startswith("r_")]
     times, torques = [], []
