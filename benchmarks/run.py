@@ -5,6 +5,7 @@ internal step and simulated duration (docs/performance.md explains every column)
 
     python benchmarks/run.py [--runs 3] [--quick]
     python benchmarks/run.py --baseline COMMIT [--runs 5]   # this tree against COMMIT, alternately
+    python benchmarks/run.py --baseline COMMIT --end-to-end  # only the command end to end
 
 Every timed case runs in a fresh subprocess of its own (so its peak memory is its own and no case
 warms another's caches); the table gives the median of ``--runs`` runs.
@@ -222,12 +223,13 @@ def end_to_end(runs: int) -> str:
 
 # ---- this tree against a baseline commit ----------------------------------------------------------
 
-def against_baseline(commit: str, runs: int) -> str:
+def against_baseline(commit: str, runs: int, command_only: bool = False) -> str:
     """The paper scenario's simulation (C loop, Python loop and the monolithic reference in the
     Python loop, each in its own process), the main job's command end to end and the human FMU
     alone (its time in doStep for 2 s in the master's C loop), of this tree and of ``commit``
     (checked out into a temporary worktree), taking turns after one warm-up run of each; medians
-    and their ratios (this tree / baseline)."""
+    and their ratios (this tree / baseline), and the ratio of each turn's pair. ``command_only``:
+    the command end to end alone."""
     paper = scenario.load(SCENARIO)
     cosim = {"kind": "cosim", "step": paper.step, "stop": paper.stop}
     measures = {"simulation, C loop": lambda root: _sample(cosim, root)["wall"],
@@ -239,6 +241,8 @@ def against_baseline(commit: str, runs: int) -> str:
                 "human FMU alone, 2 s": lambda root: _sample(
                     {"kind": "alone", "name": "human", "step": paper.step, "stop": 2.0},
                     root)["wall"]}
+    if command_only:
+        measures = {label: measures[label] for label in ("exocosim run, end to end",)}
     with tempfile.TemporaryDirectory() as folder:
         tree = Path(folder) / "baseline"
         subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), commit],
@@ -261,7 +265,9 @@ def against_baseline(commit: str, runs: int) -> str:
     lines = [f"this tree against {commit}, {SCENARIO.name}, median of {runs} alternate runs (wall s)"]
     for label in measures:
         this, base = (statistics.median(samples[label, name]) for name in trees)
-        lines.append(f"  {label:<26} this {this:7.3f}  baseline {base:7.3f}  ratio {this / base:5.3f}")
+        pairs = sorted(t / b for t, b in zip(*(samples[label, name] for name in trees)))
+        lines.append(f"  {label:<26} this {this:7.3f}  baseline {base:7.3f}  ratio {this / base:5.3f}"
+                     f"  (turn by turn: {' '.join(f'{r:.3f}' for r in pairs)})")
     return "\n".join(lines)
 
 
@@ -285,7 +291,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--runs", type=int, default=3, help="runs per case (median reported)")
     parser.add_argument("--quick", action="store_true", help="shorter runs, fewer sweep points")
     parser.add_argument("--end-to-end", action="store_true",
-                        help="only the main job's command end to end")
+                        help="only the main job's command end to end (with --baseline: only its "
+                             "row)")
     parser.add_argument("--baseline", metavar="COMMIT",
                         help="only this tree against COMMIT: the paper scenario, the main job and "
                              "the human FMU alone")
@@ -297,7 +304,7 @@ def main(argv: list[str] | None = None) -> int:
     build.ensure_built(None)
     if args.baseline:
         print(fmus_alone.machine())
-        print(against_baseline(args.baseline, args.runs))
+        print(against_baseline(args.baseline, args.runs, args.end_to_end))
         return 0
     if args.end_to_end:
         print(fmus_alone.machine())

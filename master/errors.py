@@ -10,8 +10,11 @@ Every error a user can meet is an :class:`ExocosimError` with a one-line message
 
 from __future__ import annotations
 
+import contextlib
 import re
+import signal
 import sys
+from collections.abc import Iterator
 
 EXIT_OK = 0
 EXIT_FAILURE = 1       # the simulation failed; partial results are kept
@@ -80,6 +83,31 @@ def check_interrupt() -> None:
 def interrupt_requested() -> bool:
     """Whether an interruption was asked for and not yet handled."""
     return _interrupted
+
+
+INTERRUPTS = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextlib.contextmanager
+def interrupts_held() -> Iterator[None]:
+    """Ctrl-C and SIGTERM held back in the block, delivered at its end. Around a fork: one that
+    arrives at that instant reaches the new process only once it has set its own handlers
+    (:func:`own_interrupts`), rather than raising where neither process expects it; around the end
+    of processes: it does not break off the wait, so that none is left running."""
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, INTERRUPTS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def own_interrupts() -> None:
+    """In a process forked in :func:`interrupts_held` to work for its parent: Ctrl-C is left to the
+    parent, which then ends this process (one signal, one way out), and SIGTERM ends it at once;
+    then the signals held back since the fork arrive."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, INTERRUPTS)
 
 
 def interrupt_handled() -> None:

@@ -1,28 +1,32 @@
-"""Tasks made side by side: where the system can fork, by one process per core, each taking the next
-task of one shared list (give the longest first) until none is left; elsewhere one after the other.
+"""Tasks made side by side: where the system can fork, by a ``concurrent.futures`` process pool of one
+process per core, each taking the next task (give the longest first) until none is left; elsewhere
+one after the other.
 
-The processes are forked once every task is known, so they inherit what the tasks need (a run's
-table, the figures' modules and fonts) rather than receiving a copy of it. One process per core, not
-per task: more processes than cores would only take turns, and each fork costs its copied pages.
-Each task returns the file or files it wrote.
+The pool is forked once every task is known, so that its processes inherit what the tasks need (a
+run's table, the figures' modules and fonts) rather than receiving a copy of it: a task travels to
+them as its number in the list they inherited. One process per core, not per task: more processes
+than cores would only take turns, and each fork costs its copied pages. Each task returns the file
+or files it wrote.
 """
 
 from __future__ import annotations
 
 import gc
-import json
+import multiprocessing
 import os
 import sys
 import traceback
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
-import master.forking as forking
-from master.errors import EXIT_INTERRUPTED, EXIT_OK, ExocosimError
+import master.errors as errors
+from master.errors import ExocosimError
 
 Task = tuple[Callable[..., Path | list[Path]], tuple]
-MAX_TASKS = 255   # each task's number is one byte of the shared list
+_inherited: list[Task] = []   # the tasks, as the pool's processes find them when forked
 
 
 class TaskError(ExocosimError):
@@ -40,72 +44,44 @@ class SideBySide:
     def __init__(self, workers: int | None = None):
         self._tasks: list[Task] = []
         self._workers = workers or _cores()
-        self._children: list[tuple[int, int | None]] = []   # (process, its answer pipe)
 
     def add(self, make: Callable[..., Path | list[Path]], *args: Any) -> None:
         """A task: ``make(*args)``, which returns the file or files it wrote."""
-        if len(self._tasks) == MAX_TASKS:
-            raise ValueError(f"at most {MAX_TASKS} tasks side by side")
         self._tasks.append((make, args))
 
     def run(self) -> list[Path]:
         """Make every task; the files written, in the tasks' order, or a TaskError naming why
-        each failed task failed (the others are made all the same)."""
+        each failed task failed (the others are made all the same). Interrupted (Ctrl-C, or
+        SIGTERM as the command line turns it into one), it ends the pool's processes at once."""
         if hasattr(os, "fork") and self._tasks:
             answers = self._answers()
         else:
-            answers = [_answer(make, args) for make, args in self._tasks]
+            answers = [_answer(task) for task in self._tasks]
         failed = [a["error"] for a in answers if "error" in a]
         if failed:
             raise TaskError("; ".join(failed))
         return [Path(p) for a in answers for p in a["written"]]
 
     def _answers(self) -> list[dict]:
-        tasks_reader, tasks_writer = os.pipe()
-        os.write(tasks_writer, bytes(range(len(self._tasks))))
-        os.close(tasks_writer)   # a process that finds the list empty is done
-        # The processes' garbage collections then skip every object made so far (its pages stay shared).
-        gc.freeze()
+        _inherited[:] = self._tasks
+        gc.freeze()   # the processes' garbage collections then skip every object made so far
+        running = set(multiprocessing.active_children())
+        pool = ProcessPoolExecutor(min(self._workers, len(self._tasks)),
+                                   mp_context=multiprocessing.get_context("fork"),
+                                   initializer=errors.own_interrupts)
         try:
-            for _ in range(min(self._workers, len(self._tasks))):
-                self._fork(tasks_reader)
-            answers: dict[int, dict] = {}
-            while self._children:
-                answers.update(self._collect())
-        except BaseException:
-            self.end()
-            raise
+            with errors.interrupts_held():   # a fork pool forks all its processes at the first task
+                futures = [pool.submit(_made, i) for i in range(len(self._tasks))]
+            processes = set(multiprocessing.active_children()) - running
+            try:
+                return [_result(future, make) for future, (make, _) in zip(futures, self._tasks)]
+            except BaseException:
+                for process in processes:
+                    process.terminate()
+                raise
         finally:
-            os.close(tasks_reader)
-        return [answers.get(i, {"error": f"{_name(make)}: its process ended without an answer"})
-                for i, (make, _) in enumerate(self._tasks)]
-
-    def _fork(self, tasks: int) -> None:
-        reader, writer = os.pipe()   # the process's answers: one JSON line per task
-        pid = forking.fork(lambda: _work(self._tasks, tasks, writer, reader))
-        os.close(writer)
-        self._children.append((pid, reader))
-
-    def _collect(self) -> dict[int, dict]:
-        """The answers of the first process still at work, once it has ended."""
-        pid, reader = self._children[0]
-        self._children[0] = (pid, None)   # the pipe is closed once read
-        with os.fdopen(reader, "rb") as pipe:
-            lines = pipe.read().splitlines()
-        os.waitpid(pid, 0)
-        self._children.pop(0)
-        return {answer.pop("task"): answer for answer in map(json.loads, lines)}
-
-    def end(self) -> None:
-        """End the processes still at work (the caller failed or was interrupted); a further
-        Ctrl-C or SIGTERM waits until every one is gone."""
-        forking.end([pid for pid, _ in self._children], [reader for _, reader in self._children])
-        self._children.clear()
-
-
-def _name(make: Callable) -> str:
-    """A task's name for a message: its function's (a partial's function's)."""
-    return getattr(make, "__name__", None) or getattr(getattr(make, "func", None), "__name__", "a task")
+            pool.shutdown(cancel_futures=True)
+            _inherited.clear()
 
 
 def _cores() -> int:
@@ -114,31 +90,28 @@ def _cores() -> int:
     return os.cpu_count() or 1
 
 
-def _work(tasks: list[Task], shared: int, answers: int, unused: int) -> int:
-    """In a child: take the next task's number from the shared list until it is empty, make it
-    and answer (a pipe's read is whole, so each number reaches one process); ``unused`` is the
-    answer pipe's other end. Returns the exit code."""
-    os.close(unused)
-    while task := os.read(shared, 1):
-        index = task[0]
-        try:
-            answer = _answer(*tasks[index])
-        except KeyboardInterrupt:   # Ctrl-C or SIGTERM: the command says so, in one line
-            answer = {"error": "interrupted"}
-        except Exception:  # noqa: BLE001 - reported, and the other tasks are made
-            traceback.print_exc()
-            sys.stderr.flush()
-            answer = {"error": "failed (see the error above)"}
-        os.write(answers, (json.dumps({"task": index, **answer}) + "\n").encode())
-        if answer.get("error") == "interrupted":
-            return EXIT_INTERRUPTED
-    return EXIT_OK
+def _made(index: int) -> dict:
+    return _answer(_inherited[index])
 
 
-def _answer(make: Callable[..., Path | list[Path]], args: tuple) -> dict:
-    """Make one task: the files it wrote, or why not where the result lacks what it needs."""
+def _result(future, make: Callable) -> dict:
+    try:
+        return future.result()
+    except BrokenProcessPool:   # e.g. a crash in compiled code
+        name = getattr(make, "__name__", None) or getattr(getattr(make, "func", None), "__name__", "a task")
+        return {"error": f"{name}: its process ended without an answer"}
+
+
+def _answer(task: Task) -> dict:
+    """Make one task: the files it wrote, or why not: the one-line reason where the result lacks
+    what it needs, a traceback for a bug (and the other tasks are made)."""
+    make, args = task
     try:
         made = make(*args)
     except ExocosimError as error:
         return {"error": str(error)}
+    except Exception:  # noqa: BLE001 - reported, and the other tasks are made
+        traceback.print_exc()
+        sys.stderr.flush()
+        return {"error": "failed (see the error above)"}
     return {"written": [str(p) for p in (made if isinstance(made, list) else [made])]}

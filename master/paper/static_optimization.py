@@ -217,9 +217,10 @@ def hand_wrench(result) -> np.ndarray:
     return total
 
 
-def from_result(result, stability: bool = False) -> StaticOptimum:
+def from_result(result, stability: bool = False, joint_reaction: bool = True) -> StaticOptimum:
     """The static optimum of a run's recorded motion (human.q_H, human.qd_H) and hand wrenches, with
-    its glenohumeral joint reaction; with ``stability`` inside DAS3's glenoid rim."""
+    its glenohumeral joint reaction unless ``joint_reaction`` is False (the muscles' activations are
+    the same); with ``stability`` inside DAS3's glenoid rim."""
     scenario = _scenario(result)
     if HUMAN not in scenario.get("fmus", {}):
         raise UsageError(f"the run has no FMU instance {HUMAN!r}: nothing to optimize")
@@ -231,7 +232,7 @@ def from_result(result, stability: bool = False) -> StaticOptimum:
     plant = HumanPlant(scenario.get("parameters", {}).get(HUMAN, {}), model)
     time = result.frame["time"].to_numpy()
     return optimize(plant, time, result.vector(f"{HUMAN}.q_H"), result.vector(f"{HUMAN}.qd_H"),
-                    hand_wrench(result), joint_reaction=True, stability=stability)
+                    hand_wrench(result), joint_reaction=joint_reaction, stability=stability)
 
 
 def correlation(a: np.ndarray, b: np.ndarray) -> np.ndarray:

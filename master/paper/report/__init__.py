@@ -51,7 +51,8 @@ def static_optima(cases: dict[tuple[bool, bool], Run]) -> dict[tuple[bool, bool]
         if not all(f"{name}[1]" in run.frame for name in ("human.q_H", "human.qd_H", "human.u")):
             continue
         try:
-            optimum = static_optimization.from_result(run.result)
+            # The report shows its activations, not its joint reaction (the run's own is shown).
+            optimum = static_optimization.from_result(run.result, joint_reaction=False)
         except UsageError:  # e.g. a wrench on the hand that the run did not record
             continue
         table = static_optimization.effort_table(optimum, run.result)

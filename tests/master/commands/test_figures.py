@@ -19,11 +19,11 @@ DRILLING = Path(__file__).resolve().parents[3] / "scenarios" / "drilling.yaml"
 
 
 def ended(pid: int) -> bool:
+    """Gone, or a zombie that its new parent (the system's init) has not reaped yet."""
     try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] == "Z"
+    except FileNotFoundError:
         return True
-    return False
 
 
 PAPER_FIGURES = applications.figures_for(master.load_scenario(DRILLING))
@@ -55,13 +55,49 @@ def test_a_report_that_cannot_be_made_is_a_one_line_error(tmp_path, monkeypatch)
 
 def test_the_process_ends_when_the_run_gives_it_no_result():
     with figures.FigureProcess(PAPER_FIGURES) as process:
-        pid = process._pid
+        pid = process._process.pid
     assert ended(pid)
 
 
 def test_an_interrupted_run_ends_the_process():
     with pytest.raises(KeyboardInterrupt):
         with figures.FigureProcess(PAPER_FIGURES) as process:
-            pid = process._pid
+            pid = process._process.pid
             raise KeyboardInterrupt
     assert ended(pid)
+
+
+def test_a_run_interrupted_while_the_figures_are_drawn_ends_their_processes_at_once(tmp_path,
+                                                                                   monkeypatch):
+    import signal
+    import time
+
+    def drawing(module, result_file):   # as the report draws: in a process of its own as well
+        if os.fork() == 0:
+            (tmp_path / f"{os.getpid()}.pid").touch()
+            time.sleep(30)
+            os._exit(0)
+        (tmp_path / f"{os.getpid()}.pid").touch()
+        time.sleep(30)
+
+    def interrupt(signum, frame):   # once both are at work
+        if len(list(tmp_path.glob("*.pid"))) == 2:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(figures, "_report", drawing)   # the process is forked with it
+    previous = signal.signal(signal.SIGALRM, interrupt)
+    signal.setitimer(signal.ITIMER_REAL, 0.2, 0.2)
+    start = time.monotonic()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with figures.FigureProcess(PAPER_FIGURES) as process:
+                process.make(tmp_path / "run.csv")
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    drawers = [int(p.stem) for p in tmp_path.glob("*.pid")]
+    deadline = time.monotonic() + 5   # the one forked by the figures' process is not ours to wait for
+    while not all(ended(pid) for pid in drawers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert len(drawers) == 2 and all(ended(pid) for pid in drawers)
+    assert time.monotonic() - start < 20

@@ -73,14 +73,24 @@ def test_no_tasks_is_no_files():
     assert SideBySide().run() == []
 
 
+def ended(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
 def test_an_interrupted_caller_ends_the_processes_at_once(tmp_path):
     import signal
     import time
 
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
+    def interrupt(signum, frame):   # once both processes are at work
+        if len(list(tmp_path.glob("*.pid"))) == 2:
+            raise KeyboardInterrupt
 
     def slow(path: Path) -> Path:
+        (tmp_path / f"{os.getpid()}.pid").touch()
         time.sleep(30)
         return write(path, "late")
 
@@ -88,7 +98,7 @@ def test_an_interrupted_caller_ends_the_processes_at_once(tmp_path):
     for i in range(2):
         tasks.add(slow, tmp_path / f"s{i}.txt")
     previous = signal.signal(signal.SIGALRM, interrupt)
-    signal.setitimer(signal.ITIMER_REAL, 0.5)
+    signal.setitimer(signal.ITIMER_REAL, 0.2, 0.2)
     start = time.monotonic()
     try:
         with pytest.raises(KeyboardInterrupt):
@@ -97,7 +107,9 @@ def test_an_interrupted_caller_ends_the_processes_at_once(tmp_path):
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
     assert time.monotonic() - start < 10
-    assert not tasks._children and not list(tmp_path.glob("s*.txt"))
+    workers = [int(p.stem) for p in tmp_path.glob("*.pid")]
+    assert len(workers) == 2 and all(ended(pid) for pid in workers)
+    assert not list(tmp_path.glob("s*.txt"))
 
 
 def test_a_process_that_dies_is_named_by_its_task(tmp_path):
