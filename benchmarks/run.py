@@ -232,15 +232,13 @@ def against_baseline(commit: str, runs: int, command_only: bool = False) -> str:
     the command end to end alone."""
     paper = scenario.load(SCENARIO)
     cosim = {"kind": "cosim", "step": paper.step, "stop": paper.stop}
-    measures = {"simulation, C loop": lambda root: _sample(cosim, root)["wall"],
-                "simulation, Python loop": lambda root: _sample(
-                    {**cosim, "native": False}, root)["wall"],
+    measures = {"simulation, C loop": lambda root: _sample(cosim, root),
+                "simulation, Python loop": lambda root: _sample({**cosim, "native": False}, root),
                 "monolithic, Python loop": lambda root: _sample(
-                    {**cosim, "native": False, "algorithm": "monolithic"}, root)["wall"],
-                "exocosim run, end to end": lambda root: _command([], root)["wall"],
+                    {**cosim, "native": False, "algorithm": "monolithic"}, root),
+                "exocosim run, end to end": lambda root: _command([], root),
                 "human FMU alone, 2 s": lambda root: _sample(
-                    {"kind": "alone", "name": "human", "step": paper.step, "stop": 2.0},
-                    root)["wall"]}
+                    {"kind": "alone", "name": "human", "step": paper.step, "stop": 2.0}, root)}
     if command_only:
         measures = {label: measures[label] for label in ("exocosim run, end to end",)}
     with tempfile.TemporaryDirectory() as folder:
@@ -253,21 +251,25 @@ def against_baseline(commit: str, runs: int, command_only: bool = False) -> str:
             for turn in range(runs + 1):
                 for label, measure in measures.items():
                     for name, root in trees.items():
-                        try:
-                            value = measure(root)
-                        except KeyError:
-                            return f"{label} failed in {name}"
+                        value = measure(root)
+                        if "failed" in value:
+                            return f"{label} failed in {name}: {value['failed']}"
                         if turn:
                             samples[label, name].append(value)
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)],
                            capture_output=True)
-    lines = [f"this tree against {commit}, {SCENARIO.name}, median of {runs} alternate runs (wall s)"]
+    lines = [f"this tree against {commit}, {SCENARIO.name}, median of {runs} alternate runs (wall s; "
+             "the command's CPU s, its processes' user + system, beside it)"]
     for label in measures:
-        this, base = (statistics.median(samples[label, name]) for name in trees)
-        pairs = sorted(t / b for t, b in zip(*(samples[label, name] for name in trees)))
-        lines.append(f"  {label:<26} this {this:7.3f}  baseline {base:7.3f}  ratio {this / base:5.3f}"
-                     f"  (turn by turn: {' '.join(f'{r:.3f}' for r in pairs)})")
+        for kind in ("wall", "cpu"):
+            if kind not in samples[label, "this tree"][0]:
+                continue
+            this, base = (statistics.median(s[kind] for s in samples[label, name]) for name in trees)
+            pairs = sorted(t[kind] / b[kind] for t, b in zip(*(samples[label, name] for name in trees)))
+            lines.append(f"  {label + (', CPU' if kind == 'cpu' else ''):<26} this {this:7.3f}  "
+                         f"baseline {base:7.3f}  ratio {this / base:5.3f}  "
+                         f"(turn by turn, sorted: {' '.join(f'{r:.3f}' for r in pairs)})")
     return "\n".join(lines)
 
 

@@ -1,8 +1,12 @@
-"""A Ctrl-C that lands inside a finalizer is remembered, not printed as "Exception ignored"."""
+"""A Ctrl-C that lands inside a finalizer is remembered, not printed as "Exception ignored"; one
+that lands at the instant of a fork reaches the new process once it has its own handlers."""
 
 from __future__ import annotations
 
 import gc
+import multiprocessing
+import os
+import signal
 import subprocess
 import sys
 import textwrap
@@ -57,3 +61,38 @@ def test_any_other_unraisable_error_still_reaches_pythons_hook(capsys, monkeypat
 def _no_interrupt_left_behind():
     yield
     errors.interrupt_handled()
+
+
+ARMED: list[bool] = []   # while set, every forked child is sent SIGTERM the instant it exists
+
+
+def _terminate_at_once() -> None:
+    if ARMED:
+        os.kill(os.getpid(), signal.SIGTERM)
+
+
+os.register_at_fork(after_in_child=_terminate_at_once)
+
+
+def _works(escaped) -> None:
+    errors.own_interrupts()
+    escaped.write_text("ran on after the signal")
+
+
+def test_a_sigterm_at_the_instant_of_a_fork_reaches_the_child_once_it_has_its_own_handlers(tmp_path):
+    # As `exocosim` has it, SIGTERM raises KeyboardInterrupt; one that arrives before the child has
+    # its own handlers is raised in code that is not the child's work, and lost there (the work
+    # then runs on). Held back across the fork, it ends the child before its work.
+    escaped = tmp_path / "escaped"
+    process = multiprocessing.get_context("fork").Process(target=_works, args=(escaped,))
+    previous = signal.signal(signal.SIGTERM, errors.interrupt)
+    ARMED.append(True)
+    try:
+        with errors.interrupts_held():
+            process.start()
+    finally:
+        ARMED.clear()
+        signal.signal(signal.SIGTERM, previous)
+    process.join()
+    assert process.exitcode == -signal.SIGTERM
+    assert not escaped.exists()

@@ -23,6 +23,7 @@ and ``summary.md`` with the numbers. Each figure is drawn from those of the give
 from __future__ import annotations
 
 import functools
+import io
 from pathlib import Path
 
 import pandas as pd
@@ -62,17 +63,21 @@ def static_optima(cases: dict[tuple[bool, bool], Run]) -> dict[tuple[bool, bool]
 
 
 def warm_up() -> None:
-    """Load what every figure needs before any is drawn: the modules the figures load when they
-    need them, and matplotlib's font and renderer. A process that then makes the figures side by
-    side (``exocosim run``'s, while its run goes on) gives each figure's process all of them."""
+    """Load what every figure needs before any is drawn: the modules that reading a result and its
+    tables and the figures load when they need them, and matplotlib's font, renderer and PNG
+    writer. A process that then makes the figures side by side (``exocosim run``'s, while its run
+    goes on) gives each figure's process all of them."""
     import mujoco  # noqa: F401 - the scapulohumeral rhythm's kinematics
+    import pyarrow.csv  # noqa: F401 - the tables, as master.cosim.tables reads them
+    import pyarrow.pandas_compat  # noqa: F401 - a result, as master.cosim.results reads it
 
+    from master.cosim import arrow_columns, binding  # noqa: F401 - the tables; a run's wiring
     from master.paper import shoulder_rhythm, static_optimization  # noqa: F401
 
     human_declaration.human()
     fig, ax = figures.plt.subplots(figsize=(1, 1), dpi=figures.DPI)
     ax.set_title("warm-up")
-    fig.canvas.draw()
+    fig.savefig(io.BytesIO(), format="png")
     figures.plt.close(fig)
 
 
