@@ -10,6 +10,7 @@ the figures are made in this process after the run.
 
 from __future__ import annotations
 
+import gc
 import importlib
 import multiprocessing
 import os
@@ -88,7 +89,13 @@ def _serve(module: str, connection, parents) -> None:
     and ends this process), make the figures and answer; ``parents`` is the pipe's other end."""
     errors.own_interrupts()
     parents.close()   # so that the pipe ends with the run, however the run ends
-    importlib.import_module(module).warm_up()   # loaded while the run goes on
+    # Loaded while the run goes on. The garbage collector would go through the modules' objects
+    # again and again as they are made (a third of their loading time); they live as long as the
+    # process, so they are made without it and then left out of its collections.
+    gc.disable()
+    importlib.import_module(module).warm_up()
+    gc.freeze()
+    gc.enable()
     result_file = connection.recv()
     try:
         answer = {"written": _report(module, result_file)}

@@ -68,7 +68,7 @@ class SideBySide:
         running = set(multiprocessing.active_children())
         pool = ProcessPoolExecutor(min(self._workers, len(self._tasks)),
                                    mp_context=multiprocessing.get_context("fork"),
-                                   initializer=errors.own_interrupts)
+                                   initializer=_start)
         try:
             with errors.interrupts_held():   # a fork pool forks all its processes at the first task
                 futures = [pool.submit(_made, i) for i in range(len(self._tasks))]
@@ -88,6 +88,14 @@ def _cores() -> int:
     if hasattr(os, "sched_getaffinity"):
         return len(os.sched_getaffinity(0))
     return os.cpu_count() or 1
+
+
+def _start() -> None:
+    """A pool's process: its parent's handling of Ctrl-C and SIGTERM, and no garbage collection:
+    it lives for a few tasks, and what they leave goes with it (a full collection of the figures'
+    objects took longer than drawing some of them)."""
+    errors.own_interrupts()
+    gc.disable()
 
 
 def _made(index: int) -> dict:
