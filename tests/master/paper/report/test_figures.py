@@ -5,9 +5,11 @@ shifted figure fails here, whatever its image size)."""
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from master.paper.report import figures
+from master.paper.synergies import Synergies
 from tests.master.paper.synthetic_results import TIMES, drilling_run, stiffness_run
 
 
@@ -76,3 +78,78 @@ def test_fig6_draws_each_stiffness_offset_and_its_peak(tmp_path, drawn):
     np.testing.assert_array_equal(k_t, [1000.0, 5000.0])
     # The peak while moving (from t = 0.3 s on) is at t = 0.5 s: the peak offset itself.
     np.testing.assert_allclose(offsets, [10.0, 4.0], rtol=1e-9)
+
+
+def test_fig6_as_the_paper_plots_it_draws_the_hand_and_each_handle_along_y(tmp_path, drawn):
+    runs = [stiffness_run(tmp_path, "k2", 5000.0, 0.004), stiffness_run(tmp_path, "k1", 1000.0, 0.010)]
+    figures.figure_stiffness_paper(runs, tmp_path / "fig06_paper_y.png")
+    hand, *handles = drawn[0].axes[0].lines
+    y = np.where(TIMES > 0.3, -0.19, -0.2)     # the hand moves 1 cm along y at t = 0.3 s
+    np.testing.assert_allclose(hand.get_ydata(), y, atol=1e-12)
+    for line, peak in zip(handles, (0.010, 0.004)):   # the softest first
+        np.testing.assert_allclose(line.get_ydata(), y - peak * np.sin(np.pi * TIMES), atol=1e-12)
+
+
+def test_fig8_draws_each_directions_variance_and_the_reconstruction_error(drawn, tmp_path):
+    explained = np.array([0.6, 0.3, 0.08, 0.02])
+    rmse = np.array([0.02, 0.01, 0.002, 0.0])            # all four directions: exact
+    synergies = Synergies(joints=["a", "b", "c", "d"], W=np.eye(4)[:, :2], q_bar=np.zeros(4),
+                          threshold=0.85, explained=explained, rmse=rmse, max_error=rmse)
+    figures.figure_pca(synergies, tmp_path / "fig08.png")
+    variance, error = drawn[0].axes
+    np.testing.assert_allclose(bar_heights(variance), 100 * explained, rtol=1e-12)
+    np.testing.assert_allclose(variance.lines[0].get_ydata(), 100 * np.cumsum(explained), rtol=1e-12)
+    line, inexact, exact = error.lines
+    floor = 0.5 * np.degrees(0.002)                      # the exact error on the axis's floor
+    np.testing.assert_allclose(line.get_ydata(), np.append(np.degrees(rmse[:3]), floor), rtol=1e-12)
+    np.testing.assert_allclose(inexact.get_ydata(), np.degrees(rmse[:3]), rtol=1e-12)
+    np.testing.assert_array_equal(exact.get_xdata(), [4])
+
+
+def test_the_shoulders_figure_draws_each_runs_joint_reaction_and_its_angle(tmp_path, drawn):
+    runs = [drilling_run(tmp_path, "exo", gh_peak=800.0),
+            drilling_run(tmp_path, "alone", exoskeleton=False, gh_peak=2000.0)]
+    figures.figure_shoulder(runs, tmp_path / "fig_shoulder_stability.png")
+    force, angle = drawn[0].axes
+    rising = TIMES / TIMES.max()
+    for line, peak in zip(force.lines, (800.0, 2000.0)):
+        np.testing.assert_allclose(line.get_ydata(), peak * rising, rtol=1e-12)
+    *reactions, rim_low, rim_high = angle.lines
+    for line in reactions:
+        np.testing.assert_allclose(line.get_ydata(), 50.0 * rising, rtol=1e-12)
+    assert (rim_low.get_ydata()[0], rim_high.get_ydata()[0]) == (38.55, 44.37)
+
+
+def test_the_static_optimum_beside_fig10_draws_both_efforts_and_the_correlation(tmp_path, drawn):
+    xi_static = np.linspace(0.0, 4.1, 42)
+    correlation = np.linspace(-1.0, 1.0, 42)
+    correlation[3] = np.nan                                 # a muscle that does not vary: 0 drawn
+    table = pd.DataFrame({"muscle": [f"m{i}" for i in range(42)], "xi_static": xi_static,
+                          "peak_u_static": 0.5, "xi_controller": 2 * xi_static,
+                          "correlation": correlation})
+    figures.figure_static_optimum({(True, True): table}, tmp_path / "fig10_static_optimum.png")
+    effort, corr = drawn[0].axes
+    np.testing.assert_allclose(bar_heights(effort), np.concatenate([2 * xi_static, xi_static]),
+                               rtol=1e-12)
+    np.testing.assert_allclose(bar_heights(corr), np.nan_to_num(correlation), rtol=1e-12)
+
+
+def test_the_rhythm_figure_draws_the_demonstration_the_run_and_the_regression(tmp_path, drawn):
+    import mujoco
+
+    from master.paper.demonstration import DEFAULT_MODEL
+    from master.paper.shoulder_rhythm import upward_rotation
+
+    run = drilling_run(tmp_path, "exo", joint_offset=0.01)
+    figures.figure_rhythm(run, tmp_path / "fig_rhythm.png")
+    demonstration, simulated, regression = drawn[0].axes[0].lines
+    model = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
+    q = np.column_stack([0.1 * (j + 1) * np.sin(2 * np.pi * TIMES) for j in range(12)])
+    for line, posture in ((demonstration, q), (simulated, q + 0.01)):
+        elevation, upward = upward_rotation(model, posture, q[0])
+        np.testing.assert_allclose(line.get_xdata(), np.degrees(elevation), rtol=1e-5, atol=1e-9)
+        np.testing.assert_allclose(line.get_ydata(), np.degrees(upward), rtol=1e-5, atol=1e-9)
+    # The regression, at the demonstration's elevations, starts from the demonstration's start.
+    np.testing.assert_array_equal(regression.get_xdata(), demonstration.get_xdata())
+    assert regression.get_ydata()[0] == pytest.approx(demonstration.get_ydata()[0], abs=1e-9)
+    assert np.ptp(regression.get_ydata()) > 1.0   # deg: it follows the elevation
