@@ -90,13 +90,16 @@ def _serve(module: str, connection, parents) -> None:
     errors.own_interrupts()
     parents.close()   # so that the pipe ends with the run, however the run ends
     # Loaded while the run goes on. The garbage collector would go through the modules' objects
-    # again and again as they are made (a third of their loading time); they live as long as the
-    # process, so they are made without it and then left out of its collections.
+    # again and again as they are made; they live as long as the process, so they are made
+    # without it and then left out of its collections.
     gc.disable()
     importlib.import_module(module).warm_up()
     gc.freeze()
     gc.enable()
-    result_file = connection.recv()
+    try:
+        result_file = connection.recv()
+    except EOFError:   # the run ended without a result (and without ending this process)
+        return
     try:
         answer = {"written": _report(module, result_file)}
     except Exception as error:  # noqa: BLE001 - the run's figures are a by-product

@@ -101,3 +101,23 @@ def test_a_run_interrupted_while_the_figures_are_drawn_ends_their_processes_at_o
         time.sleep(0.05)
     assert len(drawers) == 2 and all(ended(pid) for pid in drawers)
     assert time.monotonic() - start < 20
+
+
+def test_a_run_killed_outright_leaves_no_figures_process_and_no_traceback(tmp_path):
+    import subprocess
+    import sys
+
+    script = (f"import os, signal, master\n"
+              f"from master import applications\n"
+              f"from master.commands import figures\n"
+              f"drawn = applications.figures_for(master.load_scenario({str(DRILLING)!r}))\n"
+              f"process = figures.FigureProcess(drawn)\n"
+              f"print(process._process.pid, flush=True)\n"
+              f"os.kill(os.getpid(), signal.SIGKILL)\n")
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    # Its output ends once every process that holds it has: the run, and the figures' process
+    # once it has seen the run's end of the pipe closed.
+    out, err = child.communicate(timeout=120)
+    assert child.returncode == -9 and out.strip()
+    assert ended(int(out)) and "Traceback" not in err, err
