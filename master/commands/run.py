@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -42,6 +43,18 @@ def add_overrides(parser: argparse.ArgumentParser) -> None:
 
 def command(args: argparse.Namespace) -> int:
     """Read the scenario, check where its results go, and run it; returns the exit code."""
+    # The modules the run loads, its scenario and its bound system live as long as the run: they
+    # are made without the garbage collector, which would go through them again and again as
+    # they are made, and are then left out of its collections while the run goes on (_run).
+    gc.disable()
+    try:
+        return _command(args)
+    finally:
+        gc.unfreeze()
+        gc.enable()
+
+
+def _command(args: argparse.Namespace) -> int:
     from master.cosim import results
 
     loaded = master.load_scenario(args.scenario, args.overrides)
@@ -61,6 +74,8 @@ def _run(args: argparse.Namespace, loaded: Scenario, output: Path,
     from master.cosim import results, simulation
 
     system = master.bind(loaded)   # a mistake found here leaves the output folder untouched
+    gc.freeze()
+    gc.enable()
     with results.FolderLock(output.parent):
         bar = None if args.quiet or not sys.stderr.isatty() else \
             ProgressBar(loaded.start, loaded.stop)
