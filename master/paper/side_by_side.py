@@ -105,7 +105,7 @@ def _made(index: int) -> dict:
 def _result(future, make: Callable) -> dict:
     try:
         return future.result()
-    except BrokenProcessPool:   # e.g. a crash in compiled code
+    except BrokenProcessPool:   # e.g. a crash in compiled code; the tasks not yet made fail too
         name = getattr(make, "__name__", None) or getattr(getattr(make, "func", None), "__name__", "a task")
         return {"error": f"{name}: its process ended without an answer"}
 
