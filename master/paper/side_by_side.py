@@ -92,8 +92,7 @@ def _cores() -> int:
 
 def _start() -> None:
     """A pool's process: its parent's handling of Ctrl-C and SIGTERM, and no garbage collection:
-    it lives for a few tasks, and what they leave goes with it (a full collection of the figures'
-    objects took longer than drawing some of them)."""
+    it lives for a few tasks, and what they leave goes with it."""
     errors.own_interrupts()
     gc.disable()
 
