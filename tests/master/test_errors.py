@@ -1,5 +1,6 @@
-"""A Ctrl-C that lands inside a finalizer is remembered, not printed as "Exception ignored"; one
-that lands at the instant of a fork reaches the new process once it has its own handlers."""
+"""The errors of exocosim: a message prints as one line; a Ctrl-C that lands inside a finalizer is
+remembered, not printed as "Exception ignored"; one that lands at the instant of a fork reaches the
+new process once it has its own handlers."""
 
 from __future__ import annotations
 
@@ -96,3 +97,9 @@ def test_a_sigterm_at_the_instant_of_a_fork_reaches_the_child_once_it_has_its_ow
     process.join()
     assert process.exitcode == -signal.SIGTERM
     assert not escaped.exists()
+
+
+def test_a_message_prints_as_one_line_whatever_a_users_value_carries():
+    assert errors.one_line("extends: file not found: /tmp/\r0\nx\ty") == \
+        "extends: file not found: /tmp/\\r0\\nx\\ty"
+    assert errors.one_line("q = 12.5° (ψ)") == "q = 12.5° (ψ)"  # printable text stays as it is
