@@ -5,6 +5,7 @@ internal step and simulated duration (docs/performance.md explains every column)
 
     python benchmarks/run.py [--runs 3] [--quick]
     python benchmarks/run.py --baseline COMMIT [--runs 5]   # this tree against COMMIT, alternately
+    python benchmarks/run.py --baseline COMMIT --end-to-end  # only the command end to end
 
 Every timed case runs in a fresh subprocess of its own (so its peak memory is its own and no case
 warms another's caches); the table gives the median of ``--runs`` runs.
@@ -222,23 +223,24 @@ def end_to_end(runs: int) -> str:
 
 # ---- this tree against a baseline commit ----------------------------------------------------------
 
-def against_baseline(commit: str, runs: int) -> str:
+def against_baseline(commit: str, runs: int, command_only: bool = False) -> str:
     """The paper scenario's simulation (C loop, Python loop and the monolithic reference in the
     Python loop, each in its own process), the main job's command end to end and the human FMU
     alone (its time in doStep for 2 s in the master's C loop), of this tree and of ``commit``
     (checked out into a temporary worktree), taking turns after one warm-up run of each; medians
-    and their ratios (this tree / baseline)."""
+    and their ratios (this tree / baseline), and the ratio of each turn's pair. ``command_only``:
+    the command end to end alone."""
     paper = scenario.load(SCENARIO)
     cosim = {"kind": "cosim", "step": paper.step, "stop": paper.stop}
-    measures = {"simulation, C loop": lambda root: _sample(cosim, root)["wall"],
-                "simulation, Python loop": lambda root: _sample(
-                    {**cosim, "native": False}, root)["wall"],
+    measures = {"simulation, C loop": lambda root: _sample(cosim, root),
+                "simulation, Python loop": lambda root: _sample({**cosim, "native": False}, root),
                 "monolithic, Python loop": lambda root: _sample(
-                    {**cosim, "native": False, "algorithm": "monolithic"}, root)["wall"],
-                "exocosim run, end to end": lambda root: _command([], root)["wall"],
+                    {**cosim, "native": False, "algorithm": "monolithic"}, root),
+                "exocosim run, end to end": lambda root: _command([], root),
                 "human FMU alone, 2 s": lambda root: _sample(
-                    {"kind": "alone", "name": "human", "step": paper.step, "stop": 2.0},
-                    root)["wall"]}
+                    {"kind": "alone", "name": "human", "step": paper.step, "stop": 2.0}, root)}
+    if command_only:
+        measures = {label: measures[label] for label in ("exocosim run, end to end",)}
     with tempfile.TemporaryDirectory() as folder:
         tree = Path(folder) / "baseline"
         subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), commit],
@@ -249,19 +251,25 @@ def against_baseline(commit: str, runs: int) -> str:
             for turn in range(runs + 1):
                 for label, measure in measures.items():
                     for name, root in trees.items():
-                        try:
-                            value = measure(root)
-                        except KeyError:
-                            return f"{label} failed in {name}"
+                        value = measure(root)
+                        if "failed" in value:
+                            return f"{label} failed in {name}: {value['failed']}"
                         if turn:
                             samples[label, name].append(value)
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)],
                            capture_output=True)
-    lines = [f"this tree against {commit}, {SCENARIO.name}, median of {runs} alternate runs (wall s)"]
+    lines = [f"this tree against {commit}, {SCENARIO.name}, median of {runs} alternate runs (wall s; "
+             "the command's CPU s, its processes' user + system, beside it)"]
     for label in measures:
-        this, base = (statistics.median(samples[label, name]) for name in trees)
-        lines.append(f"  {label:<26} this {this:7.3f}  baseline {base:7.3f}  ratio {this / base:5.3f}")
+        for kind in ("wall", "cpu"):
+            if kind not in samples[label, "this tree"][0]:
+                continue
+            this, base = (statistics.median(s[kind] for s in samples[label, name]) for name in trees)
+            pairs = sorted(t[kind] / b[kind] for t, b in zip(*(samples[label, name] for name in trees)))
+            lines.append(f"  {label + (', CPU' if kind == 'cpu' else ''):<26} this {this:7.3f}  "
+                         f"baseline {base:7.3f}  ratio {this / base:5.3f}  "
+                         f"(turn by turn, sorted: {' '.join(f'{r:.3f}' for r in pairs)})")
     return "\n".join(lines)
 
 
@@ -285,7 +293,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--runs", type=int, default=3, help="runs per case (median reported)")
     parser.add_argument("--quick", action="store_true", help="shorter runs, fewer sweep points")
     parser.add_argument("--end-to-end", action="store_true",
-                        help="only the main job's command end to end")
+                        help="only the main job's command end to end (with --baseline: only its "
+                             "row)")
     parser.add_argument("--baseline", metavar="COMMIT",
                         help="only this tree against COMMIT: the paper scenario, the main job and "
                              "the human FMU alone")
@@ -297,7 +306,7 @@ def main(argv: list[str] | None = None) -> int:
     build.ensure_built(None)
     if args.baseline:
         print(fmus_alone.machine())
-        print(against_baseline(args.baseline, args.runs))
+        print(against_baseline(args.baseline, args.runs, args.end_to_end))
         return 0
     if args.end_to_end:
         print(fmus_alone.machine())
