@@ -43,6 +43,12 @@ def fmu_sources() -> Path:
     return _resources() / "fmu_sources"
 
 
+def fmi_headers() -> Path:
+    """The FMI 2.0 and 3.0 headers that FMPy ships (the FMUs and native.c include them)."""
+    import fmpy  # only where something is compiled
+    return Path(fmpy.__file__).parent / "c-code"
+
+
 def scenarios() -> Path:
     """The folder of the shipped scenarios."""
     return _resources() / "scenarios"

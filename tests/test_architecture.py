@@ -68,9 +68,11 @@ def test_a_cycle_is_found_where_there_is_one():
     assert strongly_connected(graph) == [{"a", "b"}]
 
 
-# The engine and what runs any scenario: the co-simulation, the FMU toolbox, the modules below
-# them, and the generic run command with its figures' process (figures come from applications).
+# The engine and what runs any scenario: the co-simulation, the FMU toolbox, the run loop's
+# kernels, the modules below them, and the generic run command with its figures' process (figures
+# come from applications).
 ENGINE = [*(ROOT / "master" / "cosim").rglob("*.*"), *(ROOT / "master" / "fmu").rglob("*.*"),
+          *(ROOT / "master" / "kernels").rglob("*.*"),
           *(ROOT / "master" / name for name in ("errors.py", "forking.py", "locations.py",
                                                 "applications.py")),
           *(ROOT / "master" / "commands" / name for name in ("run.py", "figures.py"))]

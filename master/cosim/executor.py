@@ -4,7 +4,7 @@ It takes a step either from a :class:`~master.cosim.schedule.Schedule` (the fixe
 whose operations it makes one by one) or from :class:`~master.cosim.algorithms.Iterative`, and
 adapts the step where the scenario asks for it. Per step it advances the time grid, accounts the
 statistics, checks the exchanged values and records rows at the recording interval. The arithmetic
-of all that is native.c's (:mod:`master.cosim.kernels`), which the C executor
+of all that is native.c's (:mod:`master.kernels`), which the C executor
 (:mod:`master.cosim.native`) runs for a fixed-step schedule without Python in every step; this
 module keeps the control flow that needs Python (iteration, adaptive steps, FMI 3.0 FMUs).
 """
@@ -17,7 +17,8 @@ import math
 import time
 from typing import Callable
 
-from master.cosim import algorithms, kernels
+import master.kernels as kernels
+from master.cosim import algorithms
 from master.cosim.system import System
 from master.cosim.joint_step import JointStepper
 from master.cosim.network import Network

@@ -1,12 +1,12 @@
 """The joint step of the monolithic algorithm: two FMUs as one system in one linearly implicit Euler
 step (the JOINT operation). Its algebra is native.c's ``joint_step``, which both executors call
-(:class:`master.cosim.kernels.JointKernel`); this module binds it to a network's FMUs and turns its
+(:class:`master.kernels.JointKernel`); this module binds it to a network's FMUs and turns its
 failures into the run's errors.
 """
 
 from __future__ import annotations
 
-from master.cosim import kernels
+import master.kernels as kernels
 from master.cosim.network import Network
 from master.cosim.schedule import JointStep
 from master.errors import RunFailure

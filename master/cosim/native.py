@@ -8,8 +8,10 @@ bonds' power, the statistics, the time grid, a row's master columns, the table i
 numbers are the same (tests/master/cosim/test_native.py compares the two). The scenario option
 ``algorithm.native: false`` runs the Python executor instead.
 
-``native.c`` and the structures that mirror ``native.h`` are :mod:`master.cosim.kernels`'s; without
-a compiler no run starts (both executors need its operations).
+``native.c`` and the structures that mirror ``native.h`` are :mod:`master.kernels`'s; without
+a compiler no run starts (both executors need its operations). The ports are the FMU layer's own
+(:class:`~master.fmu.instance.RealPort`, :class:`~master.fmu.instance.IntegerPort`): the loop
+copies their ``port`` structures and calls the same ``port_call`` on them.
 """
 
 from __future__ import annotations
@@ -24,7 +26,8 @@ from master.cosim.executor import (Progress, end_early, execute, joint_steppers,
                                    time_grid)
 from master.cosim.joint_step import JointStepper
 from master.cosim.network import Network, ValuePort
-from master.cosim import kernels, recording, results
+import master.kernels as kernels
+from master.cosim import recording, results
 from master.cosim.recording import Recorder
 from master.cosim.schedule import Op, Schedule
 from master.cosim.statistics import Statistics
@@ -35,17 +38,16 @@ from master.fmu.interface import Variable
 
 STEPS_PER_CALL = 250  # between returns to Python (progress, Ctrl-C): a few ms of wall time
 
-# native_run's return codes and the ports' kinds (native.h).
+# native_run's return codes (native.h).
 (_PAUSED, _DONE, _FMI_FAILED, _INPUT_NOT_FINITE, _RECORD_NOT_FINITE, _RECORD_FULL,
  _JOINT_SINGULAR, _NO_MEMORY) = range(8)
-_REAL, _INTEGER, _STRING = range(3)
 
 
 def applies(system: System) -> bool:
     """Whether a run uses the C executor: a fixed-step schedule, ``algorithm.native`` on, FMI 2.0
     FMUs only (the C executor makes FMI 2.0 calls) and no String recorded (its rows are numbers:
     text columns are gathered by the Python executor's recorder). Compiles native.c, which either
-    executor needs (:class:`master.cosim.kernels.KernelsUnavailable` where it cannot be)."""
+    executor needs (:class:`master.kernels.KernelsUnavailable` where it cannot be)."""
     a = system.scenario.algorithm
     kernels.library()
     return (not a.rolls_back and a.adaptive is None and a.native
@@ -57,7 +59,8 @@ def applies(system: System) -> bool:
 
 class _StringEnd:
     """One end of a String connection as the C executor calls it: the FMU's fmi2GetString (the
-    source) or fmi2SetString (the target) on the connection's copies."""
+    source) or fmi2SetString (the target) on the connection's copies (:attr:`port`, as an
+    :class:`~master.fmu.instance.IntegerPort`'s, with the copies' Strings structure as buffer)."""
 
     call, set_call = "fmi2GetString", "fmi2SetString"
 
@@ -66,15 +69,11 @@ class _StringEnd:
         self.copies = copies
         self._vrs = (ctypes.c_uint * variable.size)(*variable.vrs)
         functions = instance.library.functions
-        self._get, self._set = functions[self.call], functions[self.set_call]
-
-    def addresses(self) -> tuple[int, int, int, int, int, int]:
-        """As :meth:`master.fmu.instance.RealPort.addresses`, with the String getter, setter and
-        the copies' Strings structure as buffer."""
-        cast = ctypes.cast
-        return (self.instance.component, cast(self._get, ctypes.c_void_p).value,
-                cast(self._set, ctypes.c_void_p).value, ctypes.addressof(self._vrs),
-                len(self._vrs), ctypes.addressof(self.copies.strings))
+        self.port = kernels.Port(instance.component,
+                                 ctypes.cast(functions[self.call], ctypes.c_void_p).value,
+                                 ctypes.cast(functions[self.set_call], ctypes.c_void_p).value,
+                                 ctypes.addressof(self._vrs), len(self._vrs),
+                                 ctypes.addressof(copies.strings), kernels.PORT_STRING, 1.0, 0.0)
 
 
 class _StringCopies:
@@ -127,11 +126,7 @@ class _Plan:
                         for source in recorder.sources()]
         self.tables = [f.kernel for f in network.tables]   # the Python executor's own tables
         self.fmu_seconds = np.zeros(len(network.names))
-        self.c_ports = (kernels.Port * max(1, len(self.ports)))(
-            *[kernels.Port(*p.addresses(), _REAL, p.factor, p.offset) if isinstance(p, RealPort)
-              else kernels.Port(*p.addresses(), _STRING if isinstance(p, _StringEnd) else _INTEGER,
-                                1.0, 0.0)
-              for p in self.ports])
+        self.c_ports = (kernels.Port * max(1, len(self.ports)))(*[p.port for p in self.ports])
         self.c_fmus = (kernels.Fmu * len(network.names))(
             *[kernels.Fmu(*network.instances[n].step_addresses()) for n in network.names])
         self.c_schedule = (kernels.Operation * len(operations))(
@@ -225,10 +220,7 @@ class _Plan:
         else:
             port = self.ports[index]
             name = port.instance.name
-            if isinstance(port, RealPort):
-                call = "fmi2GetReal" if code == Op.GET else "fmi2SetReal"
-            else:
-                call = port.call if code == Op.GET else port.set_call
+            call = port.call if code == Op.GET else port.set_call
         return self.network.instances[name].failure(call, failure.status)
 
     def step(self, state: kernels.State) -> float:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from master.cosim import kernels
+import master.kernels as kernels
 from master.cosim.system import Bond, System, TableInput, Wire
 from master.fmu.instance import Instance, IntegerPort, RealPort
 
@@ -29,7 +29,7 @@ class Feed:
 
 class TableFeed:
     """A table input bound to its slice of :attr:`Network.inputs`; its value at a time is computed
-    by native.c's operation (:class:`master.cosim.kernels.TableKernel`) in both executors."""
+    by native.c's operation (:class:`master.kernels.TableKernel`) in both executors."""
 
     def __init__(self, table: TableInput, target: np.ndarray):
         self.table = table
@@ -76,7 +76,7 @@ class BondMeter:
     F_side · v_out, F_out the wrench the coupling exerts (its ``exerted`` output) or else the one
     it sends, F_side the wrench the side applied (its ``applied`` output) or else the one it was
     given. Its :meth:`ports` read the outputs after a step; native.c's ``bonds_power``
-    (:class:`master.cosim.kernels.BondPower`) computes the power from the buffers."""
+    (:class:`master.kernels.BondPower`) computes the power from the buffers."""
 
     def __init__(self, bond: Bond, network: "Network"):
         self.bond = bond

@@ -22,7 +22,8 @@ import numpy as np
 import math
 from typing import Callable
 
-from master.cosim import kernels, results
+import master.kernels as kernels
+from master.cosim import results
 from master.cosim.system import Port
 from master.cosim.network import Network
 from master.cosim.scenario import Limits

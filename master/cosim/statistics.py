@@ -11,7 +11,7 @@ from __future__ import annotations
 import ctypes
 import math
 
-from master.cosim import kernels
+import master.kernels as kernels
 
 
 def _counter(name: str) -> property:

@@ -2,7 +2,7 @@
 
 Between rows a table is interpolated linearly, or held at the earlier row (``hold``); outside its
 time span the first or last row holds. A run's table inputs are applied by native.c's
-``native_apply_table`` in both executors (:mod:`master.cosim.kernels`); :func:`interpolate` computes
+``native_apply_table`` in both executors (:mod:`master.kernels`); :func:`interpolate` computes
 the same numbers with the same arithmetic, for many times at once (the report, the table FMU).
 """
 

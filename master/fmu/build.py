@@ -38,12 +38,6 @@ class BuildError(UsageError):
     """An FMU that could not be built (compiler error, missing toolchain or MuJoCo)."""
 
 
-def fmi_headers() -> Path:
-    """The FMI 2.0 and 3.0 headers that FMPy ships."""
-    import fmpy
-    return Path(fmpy.__file__).parent / "c-code"
-
-
 def mujoco_dir() -> Path:
     """The folder of the installed ``mujoco`` wheel (holds include/ and the shared library)."""
     import mujoco
@@ -96,7 +90,8 @@ def _compile(source: Path, decl: declaration.Declaration, work: Path) -> Path:
     library = work / f"{decl.model_name}.so"
     c_files = [SHARED / "fmi2_functions.c", SHARED / "rotation.c", SHARED / "linear.c",
                *sorted(source.glob("*.c"))]
-    includes = ["-I", str(generated), "-I", str(fmi_headers()), "-I", str(SHARED), "-I", str(source)]
+    includes = ["-I", str(generated), "-I", str(locations.fmi_headers()), "-I", str(SHARED),
+                "-I", str(source)]
     links = ["-lm"]
     if decl.uses_mujoco:
         mj = mujoco_dir()

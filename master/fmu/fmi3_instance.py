@@ -17,7 +17,7 @@ import fmpy
 import numpy as np
 from fmpy.fmi3 import FMU3Slave
 
-from master.fmu.instance import FmuError, FmuTerminated, Instance, RealPort, Status
+from master.fmu.instance import FmuError, FmuTerminated, Instance, Status, check_buffer
 from master.fmu.interface import Variable
 
 _VALUES = [c_void_p, POINTER(c_uint), c_size_t, c_void_p, c_size_t]  # ..., values, their count
@@ -73,12 +73,6 @@ class Fmi3Instance(Instance):
         self.terminate()
         self._call("fmi3Reset", self.slave.reset)
 
-    @staticmethod
-    def real_arguments(vrs, n: int, values, count: int) -> tuple:
-        """As :meth:`Instance.real_arguments`, with the number of values after them (an array's
-        value reference holds all its elements)."""
-        return vrs, n, values, count
-
     def value_count(self, vrs: list[int]) -> int:
         return sum(self._sizes[vr] for vr in vrs)
 
@@ -90,11 +84,11 @@ class Fmi3Instance(Instance):
         return lambda vrs: get(vrs, nValues=variable.size)
 
     def real_port(self, vrs: list[int], buffer: np.ndarray, factor: float = 1.0,
-                  offset: float = 0.0) -> "RealPort | TypedRealPort":
+                  offset: float = 0.0) -> "Float64Port | TypedRealPort":
         """As :meth:`Instance.real_port`; where a value reference is a Float32 one, a port that
         reads and sets each by the call of its own type."""
         if all(self._variables[vr].float64 for vr in vrs):
-            return super().real_port(vrs, buffer, factor, offset)
+            return Float64Port(self, vrs, buffer, factor, offset)
         return TypedRealPort(self, vrs, buffer, factor, offset)
 
     def do_step(self, t: float, h: float, final: bool) -> None:
@@ -116,11 +110,53 @@ def _call_type(variable: Variable) -> str:
     return "Int64" if variable.type == "Enumeration" else variable.fmi_type
 
 
+def _transform(buffer: np.ndarray, factor: float, offset: float) -> None:
+    """A connection's linear transformation of the values read, in place: factor * value + offset
+    in two roundings, as native.c's ``port_call`` makes it for an FMI 2.0 port."""
+    if factor != 1.0 or offset != 0.0:
+        np.multiply(buffer, factor, out=buffer)
+        np.add(buffer, offset, out=buffer)
+
+
+class Float64Port:
+    """Float64 value references of an FMI 3.0 instance bound to a float64 buffer: the interface of
+    :class:`~master.fmu.instance.RealPort`, by fmi3GetFloat64 and fmi3SetFloat64 with the value
+    references and the buffer made once. Its get and its transformation are made here, in Python:
+    native.c's ``port_call``, which an FMI 2.0 port calls, makes FMI 2.0 calls only (so does the C
+    executor, which runs no FMI 3.0 FMU)."""
+
+    __slots__ = ("instance", "buffer", "factor", "offset", "_vrs", "_get", "_set", "_arguments")
+
+    def __init__(self, instance: Fmi3Instance, vrs: list[int], buffer: np.ndarray,
+                 factor: float = 1.0, offset: float = 0.0):
+        check_buffer(instance, vrs, buffer)
+        self.instance, self.buffer = instance, buffer
+        self.factor, self.offset = float(factor), float(offset)
+        self._vrs = (c_uint * len(vrs))(*vrs)
+        self._get, self._set = instance._get_real, instance._set_real
+        # the value references, their count, the values and their count (an array's value
+        # reference holds all its elements)
+        self._arguments = (instance.component, self._vrs, len(vrs),
+                           buffer.ctypes.data_as(POINTER(c_double)), len(buffer))
+
+    def get(self) -> None:
+        status = self._get(*self._arguments)
+        if status > Status.WARNING:
+            raise self.instance.failure(self.instance.CALLS["get_real"], status)
+        _transform(self.buffer, self.factor, self.offset)
+
+    def set(self) -> None:
+        status = self._set(*self._arguments)
+        if status > Status.WARNING:
+            raise self.instance.failure(self.instance.CALLS["set_real"], status)
+
+
 class TypedRealPort:
     """Real value references of an FMI 3.0 instance, some of them Float32, bound to one float64
     buffer in order: each read and set by the call of its own type (a Float32 value is widened to
     a double when read and rounded to the nearest float when set). The same interface as
-    :class:`~master.fmu.instance.RealPort`, factor and offset included, for the Python executor."""
+    :class:`~master.fmu.instance.RealPort`, factor and offset included, for the Python executor
+    (in Python, as :class:`Float64Port`)."""
 
     def __init__(self, instance: Fmi3Instance, vrs: list[int], buffer: np.ndarray,
                  factor: float = 1.0, offset: float = 0.0):
@@ -142,9 +178,7 @@ class TypedRealPort:
                 self.buffer[where] = getattr(slave, "get" + kind)(vr, where.stop - where.start)
             except Exception:
                 raise self.instance.failure(f"fmi3Get{kind}", 3) from None
-        if self.factor != 1.0 or self.offset != 0.0:
-            np.multiply(self.buffer, self.factor, out=self.buffer)
-            np.add(self.buffer, self.offset, out=self.buffer)
+        _transform(self.buffer, self.factor, self.offset)
 
     def set(self) -> None:
         slave = self.instance.slave

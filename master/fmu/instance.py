@@ -1,8 +1,9 @@
 """One FMU instance in a co-simulation: FMPy's FMU2Slave, and its raw FMI functions for the run loop.
 
 FMPy's convenience methods build ctypes arrays on every call; in the run loop the master instead
-calls the FMI functions with value-reference arrays and value buffers made once (:class:`RealPort`),
-through its own handle of the FMU's shared library (:class:`_Library`).
+calls the FMI functions with value-reference arrays and value buffers made once (:class:`RealPort`,
+:class:`IntegerPort`), through its own handle of the FMU's shared library (:class:`_Library`): by
+native.c's ``port_call`` (:mod:`master.kernels`), the same call the C executor makes.
 Every call's status is checked; a failing call raises :class:`FmuError` with the FMU's last logged
 error message, so the master can say which FMU failed, when and why.
 """
@@ -26,6 +27,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2LastSuccessfulTime, fmi2Terminated, fmi2True)
 from fmpy.logging import addLoggerProxy
 
+import master.kernels as kernels
 from master.fmu import binary
 from master.fmu.interface import Interface, InterfaceError, Variable
 from master.errors import RunFailure
@@ -226,13 +228,6 @@ class Instance:
         # a call returned Error or Fatal: FMI then allows only freeing (or resetting) the instance
         self.broken = False
 
-    @staticmethod
-    def real_arguments(vrs, n: int, values, count: int) -> tuple:
-        """The arguments after the component of a get or set of the Real values of ``n`` value
-        references, ``count`` values (FMI 2.0: value references, their count, the values; one
-        value each)."""
-        return vrs, n, values
-
     def value_count(self, vrs: list[int]) -> int:
         """How many values the value references hold (FMI 2.0: one each)."""
         return len(vrs)
@@ -400,86 +395,74 @@ class Instance:
         return FmuError(self.name, call, status, self.last_error())
 
 
-class IntegerPort:
-    """An Integer, Enumeration or Boolean variable of one instance bound to a C int buffer (FMI 2.0
-    passes both fmi2Integer and fmi2Boolean as int): a connection's read or write, or a recorded
-    variable read by a loop outside Python. Two ports may share one buffer (``values``): the source
-    and the target of a connection."""
+class _KernelPort:
+    """Value references of one instance bound to a buffer, read and set by native.c's
+    ``port_call`` (:mod:`master.kernels`), the call the C executor makes for the same port: a
+    :attr:`port` structure it copies into its own table of ports."""
 
-    def __init__(self, instance: Instance, variable: Variable, values=None):
+    __slots__ = ("instance", "call", "set_call", "port", "_vrs", "_call", "_address")
+
+    def _bind(self, instance: Instance, get, set_, vrs: list[int], buffer: int, kind: int,
+              factor: float = 1.0, offset: float = 0.0) -> None:
         self.instance = instance
-        boolean = variable.type == "Boolean"
-        self.call = "fmi2GetBoolean" if boolean else "fmi2GetInteger"
-        self.set_call = "fmi2SetBoolean" if boolean else "fmi2SetInteger"
-        self._get = instance.library.functions[self.call]
-        self._set = instance.library.functions[self.set_call]
-        self._vrs = (c_uint * variable.size)(*variable.vrs)
-        self.values = values if values is not None else (c_int * variable.size)()
-
-    def addresses(self) -> tuple[int, int, int, int, int, int]:
-        """As :meth:`RealPort.addresses`, with the integer getter, setter and buffer."""
-        return (self.instance.component, cast(self._get, c_void_p).value,
-                cast(self._set, c_void_p).value, addressof(self._vrs), len(self._vrs),
-                addressof(self.values))
+        self._vrs = (c_uint * len(vrs))(*vrs)
+        self.port = kernels.Port(instance.component, cast(get, c_void_p).value,
+                                 cast(set_, c_void_p).value, addressof(self._vrs), len(vrs),
+                                 buffer, kind, factor, offset)
+        self._call = kernels.library().port_call
+        self._address = addressof(self.port)
 
     def get(self) -> None:
         """Read the FMU's values into the buffer."""
-        status = self._get(self.instance.component, self._vrs, len(self._vrs), self.values)
+        status = self._call(self._address, kernels.GET)
         if status > Status.WARNING:
             raise self.instance.failure(self.call, status)
 
     def set(self) -> None:
         """Send the buffer's values to the FMU."""
-        status = self._set(self.instance.component, self._vrs, len(self._vrs), self.values)
+        status = self._call(self._address, kernels.SET)
         if status > Status.WARNING:
             raise self.instance.failure(self.set_call, status)
 
 
-class RealPort:
-    """A set of Real value references of one instance bound to a float64 buffer. What a get reads
-    is mapped to ``factor * value + offset`` (a connection's linear transformation; 1 and 0 leave it
-    as read)."""
+class IntegerPort(_KernelPort):
+    """An Integer, Enumeration or Boolean variable of one FMI 2.0 instance bound to a C int buffer
+    (FMI 2.0 passes both fmi2Integer and fmi2Boolean as int): a connection's read or write, or a
+    recorded variable read by a loop outside Python. Two ports may share one buffer (``values``):
+    the source and the target of a connection."""
 
-    __slots__ = ("instance", "buffer", "factor", "offset", "_affine", "_component", "_vrs", "_n",
-                 "_ptr", "_get", "_set", "_get_call", "_set_call", "_arguments")
+    __slots__ = ("values",)
+
+    def __init__(self, instance: Instance, variable: Variable, values=None):
+        boolean = variable.type == "Boolean"
+        self.call = "fmi2GetBoolean" if boolean else "fmi2GetInteger"
+        self.set_call = "fmi2SetBoolean" if boolean else "fmi2SetInteger"
+        self.values = values if values is not None else (c_int * variable.size)()
+        functions = instance.library.functions
+        self._bind(instance, functions[self.call], functions[self.set_call], variable.vrs,
+                   addressof(self.values), kernels.PORT_INTEGER)
+
+
+class RealPort(_KernelPort):
+    """A set of Real value references of one FMI 2.0 instance bound to a float64 buffer. What a get
+    reads is mapped to ``factor * value + offset`` (a connection's linear transformation; 1 and 0
+    leave it as read) by native.c, as in the C executor. (An FMI 3.0 instance's ports are
+    :mod:`master.fmu.fmi3_instance`'s, in Python: native.c makes FMI 2.0 calls.)"""
+
+    __slots__ = ("buffer", "factor", "offset")
 
     def __init__(self, instance: Instance, vrs: list[int], buffer: np.ndarray, factor: float = 1.0,
                  offset: float = 0.0):
-        if buffer.dtype != np.float64 or not buffer.flags.c_contiguous or \
-                len(buffer) != instance.value_count(vrs):
-            raise ValueError("a port needs a contiguous float64 buffer of the references' values")
-        self.instance = instance
+        check_buffer(instance, vrs, buffer)
         self.buffer = buffer
         self.factor, self.offset = float(factor), float(offset)
-        self._affine = self.factor != 1.0 or self.offset != 0.0
-        self._component = instance.component
-        self._vrs = (c_uint * len(vrs))(*vrs)
-        self._n = len(vrs)
-        self._ptr = buffer.ctypes.data_as(POINTER(c_double))
-        self._get = instance._get_real
-        self._set = instance._set_real
-        self._get_call, self._set_call = instance.CALLS["get_real"], instance.CALLS["set_real"]
-        self._arguments = (self._component, *instance.real_arguments(self._vrs, self._n, self._ptr,
-                                                                     len(buffer)))
+        self.call, self.set_call = instance.CALLS["get_real"], instance.CALLS["set_real"]
+        self._bind(instance, instance._get_real, instance._set_real, vrs, buffer.ctypes.data,
+                   kernels.PORT_REAL, self.factor, self.offset)
 
-    def addresses(self) -> tuple[int, int, int, int, int, int]:
-        """Component, fmi2GetReal, fmi2SetReal, value references, count and buffer as C addresses
-        (for a loop outside Python that makes the same calls)."""
-        return (self._component, cast(self._get, c_void_p).value, cast(self._set, c_void_p).value,
-                addressof(self._vrs), self._n, self.buffer.ctypes.data)
 
-    def get(self) -> None:
-        """Read the FMU's values into the buffer."""
-        status = self._get(*self._arguments)
-        if status > Status.WARNING:
-            raise self.instance.failure(self._get_call, status)
-        if self._affine:  # two roundings, as the C executor's factor * value + offset
-            np.multiply(self.buffer, self.factor, out=self.buffer)
-            np.add(self.buffer, self.offset, out=self.buffer)
-
-    def set(self) -> None:
-        """Send the buffer's values to the FMU."""
-        status = self._set(*self._arguments)
-        if status > Status.WARNING:
-            raise self.instance.failure(self._set_call, status)
-
+def check_buffer(instance: Instance, vrs: list[int], buffer: np.ndarray) -> None:
+    """Raise ValueError unless ``buffer`` is a contiguous float64 array of the references' values."""
+    if buffer.dtype != np.float64 or not buffer.flags.c_contiguous or \
+            len(buffer) != instance.value_count(vrs):
+        raise ValueError("a port needs a contiguous float64 buffer of the references' values")

@@ -53,7 +53,7 @@ def hand_written_fmu(folder: Path, name: str, platform: str) -> Path:
     binaries/PLATFORM."""
     source = TEST_SOURCES / name
     library = folder / f"{name}.so"
-    subprocess.run(["cc", "-std=c11", "-O2", "-fPIC", "-shared", "-I", str(build.fmi_headers()),
+    subprocess.run(["cc", "-std=c11", "-O2", "-fPIC", "-shared", "-I", str(locations.fmi_headers()),
                     str(source / f"{name}.c"), "-o", str(library)], check=True)
     fmu = folder / f"{name}.fmu"
     with zipfile.ZipFile(fmu, "w") as archive:

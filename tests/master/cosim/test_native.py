@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 import master
-from master.cosim import kernels, native, recording, scenario, simulation
+import master.kernels.compiled as compiled
+from master.cosim import native, recording, scenario, simulation
 from master.errors import RunFailure
 from tests.master.conftest import two_mass
 
@@ -132,9 +133,9 @@ def test_the_python_executor_runs_what_the_c_executor_does_not(write_scenario):
 
 def test_without_a_c_compiler_a_run_fails_in_one_line(write_scenario, monkeypatch):
     # both executors run on native.c's operations: no run goes on without them
-    monkeypatch.setattr(kernels, "_library", None)
-    monkeypatch.setattr(kernels, "_compile_failed", None)
-    monkeypatch.setattr(kernels, "CFLAGS", [*kernels.CFLAGS, "-DVERSION_NOT_BUILT_YET"])
+    monkeypatch.setattr(compiled, "_library", None)
+    monkeypatch.setattr(compiled, "_compile_failed", None)
+    monkeypatch.setattr(compiled, "CFLAGS", [*compiled.CFLAGS, "-DVERSION_NOT_BUILT_YET"])
     monkeypatch.setenv("CC", "no-such-compiler")
     system = master.bind(scenario.load(write_scenario(two_mass(algorithm={"native": False}))))
     with pytest.raises(RunFailure, match=r"native\.c\) could not be compiled, a C compiler is "

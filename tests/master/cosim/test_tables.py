@@ -5,7 +5,8 @@ import os
 import numpy as np
 import pytest
 
-from master.cosim import kernels, tables
+import master.kernels as kernels
+from master.cosim import tables
 
 
 @pytest.mark.parametrize("hold", [False, True])

@@ -1,11 +1,12 @@
 /* The run loop's operations, for both executors, and the C executor's loop over them.
  *
  * The Python executor (master/cosim/executor.py) calls the operations one by one through
- * master/cosim/kernels.py: a table input's value, the joint step, the bonds' power, a step into the
- * statistics, the time grid, a row's master columns. native_run, the C executor
- * (master/cosim/native.py), runs a fixed-step schedule (master/cosim/schedule.py) with the same
- * operations without Python in every step: it repeats the schedule, advances the time grid,
- * accumulates the statistics and records rows, so both give the same numbers. It returns to
+ * master/kernels/: a port's get and set (master/fmu/instance.py's FMI 2.0 ports), a table input's
+ * value, the joint step, the bonds' power, a step into the statistics, the time grid, a row's
+ * master columns. native_run, the C executor (master/cosim/native.py), runs a fixed-step schedule
+ * (master/cosim/schedule.py) with the same operations without Python in every step: it repeats
+ * the schedule, advances the time grid, accumulates the statistics and records rows, so both give
+ * the same numbers. It returns to
  * Python every few hundred steps (progress, Ctrl-C) and on anything that needs Python's attention:
  * a failed FMI call, a value that is no longer finite, a full record.
  *
@@ -178,7 +179,7 @@ void strings_release(Strings *s, size_t n) {
     }
 }
 
-#define NO_MEMORY (-1) /* port_call's answer when a String could not be copied */
+#define NO_MEMORY (-1) /* port_call's answer when a String could not be copied (native.h) */
 
 /* A String port's call: a get copies what the FMU returned (NULL read as "", as FMPy reads it). */
 static int string_call(const Port *p, int code) {
@@ -193,10 +194,7 @@ static int string_call(const Port *p, int code) {
     return status;
 }
 
-/* A port's call: OP_GET reads the FMU's values into the buffer (a Real port's transformed as
- * master.fmu.instance.RealPort.get does, in the same two roundings), OP_SET sends them. Returns
- * the fmi2Status, or NO_MEMORY. */
-static int port_call(const Port *p, int code) {
+int port_call(const Port *p, int code) {
     if (p->kind == PORT_STRING) return string_call(p, code);
     if (p->kind == PORT_INTEGER) {
         fmi2Integer *values = p->buffer;

@@ -1,10 +1,12 @@
-"""The run loop's operations in C, for both executors: ``native.c`` compiled into one shared library.
+"""The run loop's operations in C, for both executors: ``native.c`` compiled into one shared
+library, and the ctypes mirror of the structures of ``native.h``.
 
-The C executor (:mod:`master.cosim.native`) runs whole steps in it; the Python executor calls the same
-operations one by one (a table input's value at a time, :class:`TableKernel`; the joint step,
-:class:`JointKernel`; the bonds' power, :class:`BondPower`; the statistics, the time grid and a
-row's master columns through the functions of :data:`_SIGNATURES`), so that both compute them with
-one piece of code.
+The C executor (:mod:`master.cosim.native`) runs whole steps in it; the Python executor calls the
+same operations one by one: a port's get and set (:mod:`master.fmu.instance`), a table input's
+value, the joint step, the bonds' power (:mod:`master.kernels.operations`) and the functions of
+:data:`_SIGNATURES` (the statistics, the time grid, a row's master columns), so that both compute
+them with one piece of code. Since the FMU layer's ports are among them, this package sits below
+both the engine and the FMU layer.
 
 ``native.c`` is compiled on first use with the system's C compiler (``$CC``, default ``cc``) into
 ``build/`` (an installed package: the user cache, :mod:`master.locations`); without a compiler
@@ -22,20 +24,21 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-import numpy as np
-
 import master.locations as locations
 from master.errors import RunFailure
-from master.fmu import build
 
 SOURCE = Path(__file__).with_name("native.c")
 HEADER = Path(__file__).with_name("native.h")
-JOINT_STEP = build.SHARED / "joint_step.h"  # the FMUs' joint-step ABI, which native.h includes
-LINEAR = build.SHARED / "linear.c"  # the dense solver the FMUs use too
+SHARED = locations.fmu_sources() / "shared"  # the FMUs' shared layer
+JOINT_STEP = SHARED / "joint_step.h"  # the FMUs' joint-step ABI, which native.h includes
+LINEAR = SHARED / "linear.c"  # the dense solver the FMUs use too
 CFLAGS = ["-std=c11", "-O2", "-fPIC", "-shared", "-D_POSIX_C_SOURCE=199309L"]
 
 
 # ---- the structures of native.h ---------------------------------------------------------------
+
+PORT_REAL, PORT_INTEGER, PORT_STRING = range(3)  # what a Port's buffer holds (native.h)
+GET, SET = 0, 1  # port_call's codes (native.h's OP_GET, OP_SET)
 
 class Port(ctypes.Structure):
     _fields_ = [("component", ctypes.c_void_p), ("get", ctypes.c_void_p), ("set", ctypes.c_void_p),
@@ -150,6 +153,7 @@ _SIGNATURES = {  # name: (argument types, return type)
     # by address: the Python executor calls it every step, and converts plain addresses fastest
     "clock_advance": ([_P, _P, _D, _I, _P, _L, _P, _I, _I], _I),
     "row_write": ([_P, _D, _D, _L, _D, _P, _I], _P),
+    "port_call": ([_P, _I], _I),  # by address, as clock_advance
 }
 
 
@@ -176,7 +180,7 @@ def library() -> ctypes.CDLL:
         else:
             _library = _load(path)
             return _library
-    raise KernelsUnavailable(f"the run loop's operations (master/cosim/native.c) could not be "
+    raise KernelsUnavailable(f"the run loop's operations (master/kernels/native.c) could not be "
                              f"compiled, a C compiler is needed ($CC, default cc): "
                              f"{_compile_failed}")
 
@@ -195,7 +199,7 @@ def _check_layout(lib: ctypes.CDLL) -> None:
     out = (ctypes.c_size_t * (len(expected) + 1))()
     count = lib.native_layout(out, len(out))
     if list(out[:count]) != expected:
-        raise RuntimeError("kernels.py's ctypes structures do not match native.h")
+        raise RuntimeError("compiled.py's ctypes structures do not match native.h")
 
 
 def _compile(path: Path) -> None:
@@ -203,91 +207,8 @@ def _compile(path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=path.parent) as scratch:
         made = Path(scratch) / path.name
-        command = [os.environ.get("CC", "cc"), *CFLAGS, f"-I{build.fmi_headers()}",
-                   f"-I{build.SHARED}", f"-I{SOURCE.parent}", str(SOURCE), str(LINEAR),
+        command = [os.environ.get("CC", "cc"), *CFLAGS, f"-I{locations.fmi_headers()}",
+                   f"-I{SHARED}", f"-I{SOURCE.parent}", str(SOURCE), str(LINEAR),
                    "-o", str(made), "-lm"]
         subprocess.run(command, check=True, capture_output=True, text=True)
         os.replace(made, path)
-
-
-# ---- the operations the Python executor calls ---------------------------------------------------
-
-class TableKernel:
-    """One table input as native.c applies it (``native_apply_table``): its value at a time
-    written into ``target``.
-
-    ======  ======================================================================================
-    times   the table's times, strictly increasing (n)
-    values  its values, one row per time (n x width)
-    hold    hold the earlier row between rows instead of interpolating linearly
-    target  the slice of the network's inputs the values go to (width)
-    ======  ======================================================================================
-    """
-
-    def __init__(self, lib: ctypes.CDLL, times: np.ndarray, values: np.ndarray, hold: bool,
-                 target: np.ndarray):
-        self.times = np.ascontiguousarray(times, dtype=float)
-        self.values = np.ascontiguousarray(values, dtype=float).reshape(len(self.times), -1)
-        self.target = target
-        self.table = Table(self.times.ctypes.data, self.values.ctypes.data, len(self.times),
-                           self.values.shape[1], int(hold), target.ctypes.data)
-        self._apply = lib.native_apply_table
-        self._pointer = ctypes.byref(self.table)
-
-    def apply(self, t: float) -> None:
-        """Write the table's value at ``t`` into the target."""
-        self._apply(self._pointer, t)
-
-
-class BondPower:
-    """The power of a network's bonds as native.c measures it (``bonds_power``), from the
-    buffers each bond's reads fill: :attr:`residual` (P_coupling - P_side) and :attr:`exchanged`
-    (P_coupling) [W], one per bond.
-
-    ======  ======================================================================================
-    bonds   per bond its (force_out, velocity_out, force_held, velocity_held) float64 buffers
-    ======  ======================================================================================
-    """
-
-    def __init__(self, lib: ctypes.CDLL, bonds: list[tuple[np.ndarray, ...]]):
-        self.count = len(bonds)
-        self.residual = np.zeros(self.count)
-        self.exchanged = np.zeros(self.count)
-        self.bonds = (Bond * max(1, self.count))(
-            *[Bond(*(buffer.ctypes.data for buffer in buffers), len(buffers[0]))
-              for buffers in bonds])
-        self.residual_address = self.residual.ctypes.data
-        self._arguments = (ctypes.addressof(self.bonds), self.count, self.residual_address,
-                           self.exchanged.ctypes.data)
-        self._power = lib.bonds_power
-
-    def measure(self) -> None:
-        """Each bond's power, from what its buffers hold now."""
-        self._power(*self._arguments)
-
-
-class JointKernel:
-    """The joint step of two FMUs as native.c takes it (``joint_step``).
-
-    ========  ====================================================================================
-    sides     per side its joint-step addresses (component, system, finish, n) and its FMU's index
-    K, D      the coupling's stiffness and damping per world axis (6 each), read before each step
-    fmus      the number of FMUs (the length of :attr:`seconds`)
-    ========  ====================================================================================
-    """
-
-    def __init__(self, lib: ctypes.CDLL, sides: list[tuple[int, int, int, int, int]],
-                 K: np.ndarray, D: np.ndarray, fmus: int):
-        self.work = np.zeros(lib.joint_work_size(sides[0][3], sides[1][3]))
-        self.joint = Joint((Side * 2)(*[Side(*side) for side in sides]), K.ctypes.data,
-                           D.ctypes.data, self.work.ctypes.data)
-        self.failure = Failure()
-        self.seconds = np.zeros(fmus)  # wall seconds of each side's calls, by FMU (added to)
-        self._arguments = (ctypes.byref(self.joint), self.seconds.ctypes.data,
-                           ctypes.byref(self.failure))
-        self._step = lib.joint_step
-
-    def step(self, t: float, h: float) -> int:
-        """The step from t over h: 1, 0 (a side failed: :attr:`failure`) or -1 (singular)."""
-        joint, seconds, failure = self._arguments
-        return self._step(joint, t, h, seconds, failure)

@@ -1,9 +1,9 @@
-/* The structures and operations of native.c, shared with their ctypes mirror in kernels.py, which
+/* The structures and operations of native.c, shared with their ctypes mirror in compiled.py, which
  * checks its layout against native_layout() when it loads the library.
  *
- * native.py hands over one communication step as a schedule of operations (master/cosim/
- * schedule.py: the same operations, in the same order, that the Python executor makes) and the
- * buffers they read and write. */
+ * master/cosim/native.py hands over one communication step as a schedule of operations
+ * (master/cosim/schedule.py: the same operations, in the same order, that the Python executor
+ * makes) and the buffers they read and write. */
 #ifndef EXOCOSIM_NATIVE_H
 #define EXOCOSIM_NATIVE_H
 
@@ -162,6 +162,11 @@ enum { RUN_PAUSED = 0, RUN_DONE = 1, RUN_FMI_FAILED = 2, RUN_INPUT_NOT_FINITE = 
 /* Steps until `until` steps are done (or the run ends or needs Python); returns a RUN_ code. */
 int native_run(const Loop *loop, State *s, long until);
 
+/* A port's call, in both executors: OP_GET reads the FMU's values into the buffer (a Real port's
+ * as factor * value + offset, two roundings), OP_SET sends the buffer's values. Returns the
+ * fmi2Status, or -1 where a String could not be copied (no memory left). */
+int port_call(const Port *p, int code);
+
 /* Copy text into s's string i (growing its memory as needed); 0 if no memory is left. */
 int strings_store(Strings *s, size_t i, const char *text);
 
@@ -204,7 +209,7 @@ int clock_advance(const Grid *g, Clock *c, double h, int adapts, Stats *s, long 
 double *row_write(double *row, double t, double h, long iterations, double energy_residual,
                   const double *residual, int bonds);
 
-/* The layout of the structures above, for kernels.py to check its mirror against: for each
+/* The layout of the structures above, for compiled.py to check its mirror against: for each
  * structure in the order of this file, its size and then the offset of each field in order.
  * Writes at most `capacity` values; returns how many there are. */
 size_t native_layout(size_t *out, size_t capacity);
