@@ -3,10 +3,10 @@
 It takes a step either from a :class:`~master.cosim.schedule.Schedule` (the fixed-step algorithms,
 whose operations it makes one by one) or from :class:`~master.cosim.algorithms.Iterative`, and
 adapts the step where the scenario asks for it. Per step it advances the time grid, accounts the
-statistics, checks the exchanged values and records rows at the recording interval. The arithmetic
-of all that is native.c's (:mod:`master.kernels`), which the C executor
-(:mod:`master.cosim.native`) runs for a fixed-step schedule without Python in every step; this
-module keeps the control flow that needs Python (iteration, adaptive steps, FMI 3.0 FMUs).
+statistics, checks the exchanged values and records rows at the recording interval. The FMI 2.0
+ports' gets and sets and the arithmetic of all that are native.c's (:mod:`master.kernels`), which
+the C executor (:mod:`master.cosim.native`) runs for a fixed-step schedule without Python in every
+step; this module keeps the control flow that needs Python (iteration, adaptive steps, FMI 3.0 FMUs).
 """
 
 from __future__ import annotations

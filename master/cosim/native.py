@@ -3,9 +3,9 @@
 A fixed-step run spends most of its master time on the same few FMI calls every step. This module
 hands those calls, the :class:`~master.cosim.schedule.Schedule` the algorithm made, to ``native.c``,
 which repeats them, accumulates the statistics and writes the recorder's rows itself, with the same
-operations the Python executor (:mod:`master.cosim.executor`) calls one by one (the joint step, the
-bonds' power, the statistics, the time grid, a row's master columns, the table inputs): the
-numbers are the same (tests/master/cosim/test_native.py compares the two). The scenario option
+operations the Python executor (:mod:`master.cosim.executor`) calls one by one (the ports' gets and
+sets, the joint step, the bonds' power, the statistics, the time grid, a row's master columns and
+recorded values, the table inputs): the numbers are the same (tests/master/cosim/test_native.py compares the two). The scenario option
 ``algorithm.native: false`` runs the Python executor instead.
 
 ``native.c`` and the structures that mirror ``native.h`` are :mod:`master.kernels`'s; without
@@ -121,9 +121,7 @@ class _Plan:
         self.joints: list[JointStepper] = []
         operations = [(int(op.code), self._operand(op)) for op in schedule.operations]
         bond_reads = [self._port(port) for port in network.bond_reads]
-        record_ports = [self._port(source if isinstance(source, RealPort) else
-                                   IntegerPort(source[0], source[1].variable))
-                        for source in recorder.sources()]
+        record_ports = [self._port(source) for source in recorder.sources()]
         self.tables = [f.kernel for f in network.tables]   # the Python executor's own tables
         self.fmu_seconds = np.zeros(len(network.names))
         self.c_ports = (kernels.Port * max(1, len(self.ports)))(*[p.port for p in self.ports])

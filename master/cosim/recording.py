@@ -4,7 +4,9 @@ Each row holds the time, the master's own columns (:data:`MASTER_COLUMNS`, then 
 per bond) and the recorded variables' elements (column names as in :mod:`master.cosim.results`).
 The Python executor calls :meth:`Recorder.record`; the C executor writes the same rows itself into
 :attr:`Recorder.data` and returns when it is full. Both write a row's master columns with native.c's
-``row_write``. A full chunk goes to the recorder's ``sink`` (a
+``row_write`` and read its FMI 2.0 FMUs' recorded values with its ``row_read`` (an FMI 3.0 FMU's
+are read in Python: native.c makes FMI 2.0 calls only). A full chunk goes to the recorder's
+``sink`` (a
 result file being written, :class:`master.cosim.results.ResultFile`) or, without one, is kept in
 memory; either way the chunk's array is reused, so a run's memory does not grow with its length
 when it streams. Each new row is checked (finite values, the scenario's ``limits``) before its chunk
@@ -17,10 +19,11 @@ gathered from the instances by :meth:`Recorder.record`: only the Python executor
 
 from __future__ import annotations
 
-import numpy as np
-
+import ctypes
 import math
 from typing import Callable
+
+import numpy as np
 
 import master.kernels as kernels
 from master.cosim import results
@@ -28,7 +31,7 @@ from master.cosim.system import Port
 from master.cosim.network import Network
 from master.cosim.scenario import Limits
 from master.errors import RunFailure
-from master.fmu.instance import Instance, RealPort
+from master.fmu.instance import Instance, IntegerPort, RealPort
 
 MASTER_COLUMNS = ("master.step", "master.iterations", "master.energy_residual")
 _ENERGY = len(MASTER_COLUMNS)           # column of the cumulative energy residual, after time
@@ -61,35 +64,42 @@ class Recorder:
         self.columns = ["time", *MASTER_COLUMNS,
                         *[f"master.power_residual.{b.label}" for b in network.system.bonds]]
         self._master_width = len(self.columns)
-        self._reals: list[tuple[RealPort, slice]] = []
-        self._others: list[tuple[Instance, Port, slice]] = []
+        sources: list[tuple[int, RealPort | IntegerPort | Read]] = []  # (column, source)
         self.texts: dict[str, str] = {}   # the text columns after the numbers: their types
         self._text_ports: list[tuple[Instance, Port]] = []
         by_fmu: dict[str, list[Port]] = {}
         for port in record:
             by_fmu.setdefault(port.fmu, []).append(port)
         for fmu, ports in by_fmu.items():
+            instance = network.instances[fmu]
+            fmi3 = instance.interface.fmi3
             reals = [p for p in ports if p.variable.type == "Real"]
             if reals:
                 begin = len(self.columns)
                 self.columns += [f"{fmu}.{n}" for p in reals for n in p.variable.element_names()]
                 vrs = [vr for p in reals for vr in p.variable.vrs]
                 staging = np.zeros(sum(p.variable.size for p in reals))
-                self._reals.append((network.instances[fmu].real_port(vrs, staging),
-                                    slice(begin, len(self.columns))))
+                real_port = instance.real_port(vrs, staging)
+                where = slice(begin, len(self.columns))
+                sources.append((begin, _Fmi3RealsRead(real_port, where) if fmi3 else real_port))
             for p in ports:
                 if p.variable.type in TEXT_TYPES:
                     self.texts |= {f"{fmu}.{n}": p.variable.type
                                    for n in p.variable.element_names()}
-                    self._text_ports.append((network.instances[fmu], p))
+                    self._text_ports.append((instance, p))
                 elif p.variable.type != "Real":
                     begin = len(self.columns)
                     self.columns += [f"{fmu}.{n}" for n in p.variable.element_names()]
-                    self._others.append((network.instances[fmu], p, slice(begin, len(self.columns))))
+                    where = slice(begin, len(self.columns))
+                    sources.append((begin, _Fmi3ValuesRead(instance, p, where) if fmi3
+                                    else IntegerPort(instance, p.variable)))
+        self._sources = [source for _, source in sources]
         capacity = min(max(rows, 1), max(1024, CHUNK_VALUES // len(self.columns)))
         self.data = np.full((capacity, len(self.columns)), np.nan)
-        self._row_bytes = self.data.strides[0]
+        self._address, self._row_bytes = self.data.ctypes.data, self.data.strides[0]
         self._write = kernels.library().row_write  # the master's columns, as the C executor's
+        self._reads = _reads(sources)
+        self._failure = kernels.Failure()
         self.text_rows: list[list] = []   # the current chunk's text cells, a list per row
         self.count = 0           # rows in the current chunk
         self.checked = 0         # rows of the current chunk checked
@@ -102,12 +112,10 @@ class Recorder:
         self.warnings: list[str] = []  # the first value outside each band (action: warn)
         self._warned: set[str] = set()
 
-    def sources(self) -> list[RealPort | tuple[Instance, Port]]:
-        """What each row reads after the master's columns, in column order: a port of an FMU's
-        Real values, or an (instance, port) of any other type."""
-        columns = [(where.start, port) for port, where in self._reals]
-        columns += [(where.start, (instance, port)) for instance, port, where in self._others]
-        return [source for _, source in sorted(columns, key=lambda column: column[0])]
+    def sources(self) -> list[RealPort | IntegerPort]:
+        """The ports each row reads after the master's columns, in column order, for a run of FMI
+        2.0 FMUs only (the C executor reads them with the same ``row_read``)."""
+        return list(self._sources)
 
     @property
     def rows(self) -> int:
@@ -143,14 +151,12 @@ class Recorder:
         if self.count == len(self.data):
             self.flush()
         row = self.data[self.count]
+        address = self._address + self.count * self._row_bytes
         power = self.network.bond_power
-        self._write(self.data.ctypes.data + self.count * self._row_bytes, t, h, iterations,
-                    energy_residual, power.residual_address, power.count)
-        for port, where in self._reals:
-            port.get()
-            row[where] = port.buffer
-        for instance, port, where in self._others:
-            row[where] = instance.get_values(port.variable)
+        self._write(address, t, h, iterations, energy_residual, power.residual_address,
+                    power.count)
+        for read in self._reads:
+            read(row, address, self._failure)
         if self._text_ports:
             self.text_rows.append([v for instance, port in self._text_ports
                                    for v in instance.get_values(port.variable)])
@@ -203,3 +209,68 @@ class Recorder:
                              self.texts, self._kept_texts + self.text_rows[:self.count])
 
 
+Read = Callable[[np.ndarray, int, kernels.Failure], None]  # (row, its address, failure)
+
+
+def _reads(sources: list[tuple[int, "RealPort | IntegerPort | Read"]]) -> list[Read]:
+    """The reads of a row's recorded values, from (first column, source) in column order: each run
+    of consecutive FMI 2.0 ports (:class:`RealPort`, :class:`IntegerPort`) one call of native.c's
+    ``row_read``, the C executor's read of a row; the reads of an FMI 3.0 FMU's values as given."""
+    reads: list[Read] = []
+    group: list[RealPort | IntegerPort] = []
+    for column, source in sources:
+        if isinstance(source, (RealPort, IntegerPort)):
+            if not group:
+                begin = column
+            group.append(source)
+            continue
+        if group:
+            reads.append(_NativeRead(group, begin))
+            group = []
+        reads.append(source)
+    if group:
+        reads.append(_NativeRead(group, begin))
+    return reads
+
+
+class _NativeRead:
+    """Consecutive FMI 2.0 ports of a row read by native.c's ``row_read`` into the row from
+    column ``begin`` on."""
+
+    def __init__(self, ports: list[RealPort | IntegerPort], begin: int):
+        self.ports = ports
+        self._table = (kernels.Port * len(ports))(*[p.port for p in ports])
+        self._which = (ctypes.c_int * len(ports))(*range(len(ports)))
+        self._offset = 8 * begin  # bytes into the row (float64)
+        self._read = kernels.library().row_read
+        self._arguments = (ctypes.addressof(self._table), ctypes.addressof(self._which),
+                           len(ports))
+
+    def __call__(self, row: np.ndarray, address: int, failure: kernels.Failure) -> None:
+        table, which, count = self._arguments
+        if self._read(table, which, count, address + self._offset, ctypes.addressof(failure)) < 0:
+            port = self.ports[failure.index]
+            raise port.instance.failure(port.call, failure.status)
+
+
+class _Fmi3RealsRead:
+    """An FMI 3.0 instance's recorded Real values, read by its port in Python (native.c's
+    ``row_read`` makes FMI 2.0 calls only)."""
+
+    def __init__(self, port, where: slice):
+        self.port, self.where = port, where
+
+    def __call__(self, row: np.ndarray, address: int, failure: kernels.Failure) -> None:
+        self.port.get()
+        row[self.where] = self.port.buffer
+
+
+class _Fmi3ValuesRead:
+    """One recorded Integer, Boolean or Enumeration variable of an FMI 3.0 instance, read in
+    Python."""
+
+    def __init__(self, instance: Instance, port: Port, where: slice):
+        self.instance, self.variable, self.where = instance, port.variable, where
+
+    def __call__(self, row: np.ndarray, address: int, failure: kernels.Failure) -> None:
+        row[self.where] = self.instance.get_values(self.variable)

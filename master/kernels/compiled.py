@@ -154,6 +154,7 @@ _SIGNATURES = {  # name: (argument types, return type)
     "clock_advance": ([_P, _P, _D, _I, _P, _L, _P, _I, _I], _I),
     "row_write": ([_P, _D, _D, _L, _D, _P, _I], _P),
     "port_call": ([_P, _I], _I),  # by address, as clock_advance
+    "row_read": ([_P, _P, _I, _P, _P], _L),
 }
 
 

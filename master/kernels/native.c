@@ -272,15 +272,10 @@ static int step(const Loop *loop, State *s, double t, double h) {
     return 0;
 }
 
-/* One row, as master.cosim.recording.Recorder.record writes it: RUN_FMI_FAILED, RUN_RECORD_NOT_FINITE or 0. */
-static int record(const Loop *loop, State *s, double t, double h) {
-    double *row = loop->rows + (size_t)s->rows * loop->row_width;
-    /* iterations: a schedule takes one pass */
-    double *out = row_write(row, t, h, 1, loop->stats->energy_residual, loop->bond_residual,
-                            loop->bond_count);
-    double *values = out;
-    for (int r = 0; r < loop->record_count; r++) {
-        const Port *p = &loop->ports[loop->record_ports[r]];
+long row_read(const Port *ports, const int *which, int count, double *out, Failure *f) {
+    double *begin = out;
+    for (int r = 0; r < count; r++) {
+        const Port *p = &ports[which[r]];
         fmi2Status status;
         if (p->kind == PORT_INTEGER) {
             int *values = p->buffer;
@@ -290,13 +285,25 @@ static int record(const Loop *loop, State *s, double t, double h) {
             status = p->get(p->component, p->vrs, p->n, out);
         }
         if (status > fmi2Warning) {
-            failed(&s->failure, OP_GET, loop->record_ports[r], status);
-            return RUN_FMI_FAILED;
+            failed(f, OP_GET, which[r], status);
+            return -1;
         }
         out += p->n;
     }
+    return out - begin;
+}
+
+/* One row, as master.cosim.recording.Recorder.record writes it: RUN_FMI_FAILED,
+ * RUN_RECORD_NOT_FINITE or 0. */
+static int record(const Loop *loop, State *s, double t, double h) {
+    double *row = loop->rows + (size_t)s->rows * loop->row_width;
+    /* iterations: a schedule takes one pass */
+    double *values = row_write(row, t, h, 1, loop->stats->energy_residual, loop->bond_residual,
+                               loop->bond_count);
+    long n = row_read(loop->ports, loop->record_ports, loop->record_count, values, &s->failure);
+    if (n < 0) return RUN_FMI_FAILED;
     s->rows++;
-    return all_finite(values, out - values) ? 0 : RUN_RECORD_NOT_FINITE;
+    return all_finite(values, n) ? 0 : RUN_RECORD_NOT_FINITE;
 }
 
 double *row_write(double *row, double t, double h, long iterations, double energy_residual,

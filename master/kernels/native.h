@@ -209,6 +209,12 @@ int clock_advance(const Grid *g, Clock *c, double h, int adapts, Stats *s, long 
 double *row_write(double *row, double t, double h, long iterations, double energy_residual,
                   const double *residual, int bonds);
 
+/* The recorded values of a row, in both executors: the values of the ports which[0 .. count) of
+ * ports read into out in order (a Real port's as the FMU gives them, an Integer port's through
+ * its buffer, widened to double). Returns how many values it wrote, or -1 where a get failed (f
+ * says which port, as an OP_GET). */
+long row_read(const Port *ports, const int *which, int count, double *out, Failure *f);
+
 /* The layout of the structures above, for compiled.py to check its mirror against: for each
  * structure in the order of this file, its size and then the offset of each field in order.
  * Writes at most `capacity` values; returns how many there are. */

@@ -1,9 +1,9 @@
 """master.cosim.native: the C run loop gives the Python loop's numbers, errors and statistics.
 
 Both loops make the same FMI calls with the same values in the same order and compute the rest with
-the same operations of native.c (the joint step, the bonds' power, the statistics, the time grid,
-a row's master columns, the tables), so every recorded value and every statistic must agree to the
-last bit; a loop that skipped an exchange, stepped in another order, interpolated a table
+the same operations of native.c (the ports' gets and sets, the joint step, the bonds' power, the
+statistics, the time grid, a row's master columns and recorded values, the tables), so every
+recorded value and every statistic must agree to the last bit; a loop that skipped an exchange, stepped in another order, interpolated a table
 differently or recorded at other times would not.
 """
 
