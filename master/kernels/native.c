@@ -3,12 +3,12 @@
  * The Python executor (master/cosim/executor.py) calls the operations one by one through
  * master/kernels/: a port's get and set (master/fmu/instance.py's FMI 2.0 ports), a table input's
  * value, the joint step, the bonds' power, a step into the statistics, the time grid, a row's
- * master columns. native_run, the C executor (master/cosim/native.py), runs a fixed-step schedule
- * (master/cosim/schedule.py) with the same operations without Python in every step: it repeats
- * the schedule, advances the time grid, accumulates the statistics and records rows, so both give
- * the same numbers. It returns to
- * Python every few hundred steps (progress, Ctrl-C) and on anything that needs Python's attention:
- * a failed FMI call, a value that is no longer finite, a full record.
+ * master columns and recorded values. native_run, the C executor (master/cosim/native.py), runs a
+ * fixed-step schedule (master/cosim/schedule.py) with the same operations without Python in every
+ * step: it repeats the schedule, advances the time grid, accumulates the statistics and records
+ * rows, so both give the same numbers. It returns to Python every few hundred steps (progress,
+ * Ctrl-C) and on anything that needs Python's attention: a failed FMI call, a value that is no
+ * longer finite, a full record.
  *
  * The monolithic algorithm's schedule has the joint step of two FMUs (OP_JOINT): one linearly
  * implicit Euler step of both as one system with the coupling spring between their ports taken at
