@@ -5,8 +5,9 @@ hands those calls, the :class:`~master.cosim.schedule.Schedule` the algorithm ma
 which repeats them, accumulates the statistics and writes the recorder's rows itself, with the same
 operations the Python executor (:mod:`master.cosim.executor`) calls one by one (the ports' gets and
 sets, the joint step, the bonds' power, the statistics, the time grid, a row's master columns and
-recorded values, the table inputs): the numbers are the same (tests/master/cosim/test_native.py compares the two). The scenario option
-``algorithm.native: false`` runs the Python executor instead.
+recorded values, the table inputs): the numbers are the same (tests/master/cosim/test_native.py
+compares the two). The scenario option ``algorithm.native: false`` runs the Python executor
+instead.
 
 ``native.c`` and the structures that mirror ``native.h`` are :mod:`master.kernels`'s; without
 a compiler no run starts (both executors need its operations). The ports are the FMU layer's own
