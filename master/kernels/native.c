@@ -194,7 +194,9 @@ static int string_call(const Port *p, int code) {
     return status;
 }
 
-int port_call(const Port *p, int code) {
+/* port_call; the loop calls this one, which the compiler may inline into step (an exported
+ * function of a shared library is called through its PLT). */
+static int port_exchange(const Port *p, int code) {
     if (p->kind == PORT_STRING) return string_call(p, code);
     if (p->kind == PORT_INTEGER) {
         fmi2Integer *values = p->buffer;
@@ -209,6 +211,8 @@ int port_call(const Port *p, int code) {
     return status;
 }
 
+int port_call(const Port *p, int code) { return port_exchange(p, code); }
+
 void bonds_power(const Bond *bonds, int count, double *residual, double *exchanged) {
     for (int b = 0; b < count; b++) {
         const Bond *bond = &bonds[b];
@@ -221,7 +225,7 @@ void bonds_power(const Bond *bonds, int count, double *residual, double *exchang
 static int measure_bonds(const Loop *loop, State *s) {
     for (int r = 0; r < loop->bond_read_count; r++) {
         const int port = loop->bond_reads[r];
-        int status = port_call(&loop->ports[port], OP_GET); /* Real: never NO_MEMORY */
+        int status = port_exchange(&loop->ports[port], OP_GET); /* Real: never NO_MEMORY */
         if (status > fmi2Warning) return failed(&s->failure, OP_GET, port, status);
     }
     bonds_power(loop->bonds, loop->bond_count, loop->bond_residual, loop->bond_exchanged);
@@ -237,7 +241,7 @@ static int step(const Loop *loop, State *s, double t, double h) {
         switch (op.code) {
         case OP_GET:
         case OP_SET:
-            status = port_call(&loop->ports[op.index], op.code);
+            status = port_exchange(&loop->ports[op.index], op.code);
             break;
         case OP_STEP: {
             const Fmu *f = &loop->fmus[op.index];
