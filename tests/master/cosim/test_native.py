@@ -1,9 +1,9 @@
 """master.cosim.native: the C run loop gives the Python loop's numbers, errors and statistics.
 
 Both loops make the same FMI calls with the same values in the same order and compute the rest with
-the same operations of native.c (the joint step, the bonds' power, the statistics, the time grid,
-a row's master columns, the tables), so every recorded value and every statistic must agree to the
-last bit; a loop that skipped an exchange, stepped in another order, interpolated a table
+the same operations of native.c (the ports' gets and sets, the joint step, the bonds' power, the
+statistics, the time grid, a row's master columns and recorded values, the tables), so every
+recorded value and every statistic must agree to the last bit; a loop that skipped an exchange, stepped in another order, interpolated a table
 differently or recorded at other times would not.
 """
 
@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 import master
-from master.cosim import kernels, native, recording, scenario, simulation
+import master.kernels.compiled as compiled
+from master.cosim import native, recording, scenario, simulation
 from master.errors import RunFailure
 from tests.master.conftest import two_mass
 
@@ -132,9 +133,9 @@ def test_the_python_executor_runs_what_the_c_executor_does_not(write_scenario):
 
 def test_without_a_c_compiler_a_run_fails_in_one_line(write_scenario, monkeypatch):
     # both executors run on native.c's operations: no run goes on without them
-    monkeypatch.setattr(kernels, "_library", None)
-    monkeypatch.setattr(kernels, "_compile_failed", None)
-    monkeypatch.setattr(kernels, "CFLAGS", [*kernels.CFLAGS, "-DVERSION_NOT_BUILT_YET"])
+    monkeypatch.setattr(compiled, "_library", None)
+    monkeypatch.setattr(compiled, "_compile_failed", None)
+    monkeypatch.setattr(compiled, "CFLAGS", [*compiled.CFLAGS, "-DVERSION_NOT_BUILT_YET"])
     monkeypatch.setenv("CC", "no-such-compiler")
     system = master.bind(scenario.load(write_scenario(two_mass(algorithm={"native": False}))))
     with pytest.raises(RunFailure, match=r"native\.c\) could not be compiled, a C compiler is "

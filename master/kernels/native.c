@@ -1,13 +1,14 @@
 /* The run loop's operations, for both executors, and the C executor's loop over them.
  *
  * The Python executor (master/cosim/executor.py) calls the operations one by one through
- * master/cosim/kernels.py: a table input's value, the joint step, the bonds' power, a step into the
- * statistics, the time grid, a row's master columns. native_run, the C executor
- * (master/cosim/native.py), runs a fixed-step schedule (master/cosim/schedule.py) with the same
- * operations without Python in every step: it repeats the schedule, advances the time grid,
- * accumulates the statistics and records rows, so both give the same numbers. It returns to
- * Python every few hundred steps (progress, Ctrl-C) and on anything that needs Python's attention:
- * a failed FMI call, a value that is no longer finite, a full record.
+ * master/kernels/: a port's get and set (master/fmu/instance.py's FMI 2.0 ports), a table input's
+ * value, the joint step, the bonds' power, a step into the statistics, the time grid, a row's
+ * master columns and recorded values. native_run, the C executor (master/cosim/native.py), runs a
+ * fixed-step schedule (master/cosim/schedule.py) with the same operations without Python in every
+ * step: it repeats the schedule, advances the time grid, accumulates the statistics and records
+ * rows, so both give the same numbers. It returns to Python every few hundred steps (progress,
+ * Ctrl-C) and on anything that needs Python's attention: a failed FMI call, a value that is no
+ * longer finite, a full record.
  *
  * The monolithic algorithm's schedule has the joint step of two FMUs (OP_JOINT): one linearly
  * implicit Euler step of both as one system with the coupling spring between their ports taken at
@@ -178,7 +179,7 @@ void strings_release(Strings *s, size_t n) {
     }
 }
 
-#define NO_MEMORY (-1) /* port_call's answer when a String could not be copied */
+#define NO_MEMORY (-1) /* port_call's answer when a String could not be copied (native.h) */
 
 /* A String port's call: a get copies what the FMU returned (NULL read as "", as FMPy reads it). */
 static int string_call(const Port *p, int code) {
@@ -193,10 +194,9 @@ static int string_call(const Port *p, int code) {
     return status;
 }
 
-/* A port's call: OP_GET reads the FMU's values into the buffer (a Real port's transformed as
- * master.fmu.instance.RealPort.get does, in the same two roundings), OP_SET sends them. Returns
- * the fmi2Status, or NO_MEMORY. */
-static int port_call(const Port *p, int code) {
+/* port_call; the loop calls this one, which the compiler may inline into step (an exported
+ * function of a shared library is called through its PLT). */
+static int port_exchange(const Port *p, int code) {
     if (p->kind == PORT_STRING) return string_call(p, code);
     if (p->kind == PORT_INTEGER) {
         fmi2Integer *values = p->buffer;
@@ -211,6 +211,8 @@ static int port_call(const Port *p, int code) {
     return status;
 }
 
+int port_call(const Port *p, int code) { return port_exchange(p, code); }
+
 void bonds_power(const Bond *bonds, int count, double *residual, double *exchanged) {
     for (int b = 0; b < count; b++) {
         const Bond *bond = &bonds[b];
@@ -223,7 +225,7 @@ void bonds_power(const Bond *bonds, int count, double *residual, double *exchang
 static int measure_bonds(const Loop *loop, State *s) {
     for (int r = 0; r < loop->bond_read_count; r++) {
         const int port = loop->bond_reads[r];
-        int status = port_call(&loop->ports[port], OP_GET); /* Real: never NO_MEMORY */
+        int status = port_exchange(&loop->ports[port], OP_GET); /* Real: never NO_MEMORY */
         if (status > fmi2Warning) return failed(&s->failure, OP_GET, port, status);
     }
     bonds_power(loop->bonds, loop->bond_count, loop->bond_residual, loop->bond_exchanged);
@@ -239,7 +241,7 @@ static int step(const Loop *loop, State *s, double t, double h) {
         switch (op.code) {
         case OP_GET:
         case OP_SET:
-            status = port_call(&loop->ports[op.index], op.code);
+            status = port_exchange(&loop->ports[op.index], op.code);
             break;
         case OP_STEP: {
             const Fmu *f = &loop->fmus[op.index];
@@ -274,15 +276,10 @@ static int step(const Loop *loop, State *s, double t, double h) {
     return 0;
 }
 
-/* One row, as master.cosim.recording.Recorder.record writes it: RUN_FMI_FAILED, RUN_RECORD_NOT_FINITE or 0. */
-static int record(const Loop *loop, State *s, double t, double h) {
-    double *row = loop->rows + (size_t)s->rows * loop->row_width;
-    /* iterations: a schedule takes one pass */
-    double *out = row_write(row, t, h, 1, loop->stats->energy_residual, loop->bond_residual,
-                            loop->bond_count);
-    double *values = out;
-    for (int r = 0; r < loop->record_count; r++) {
-        const Port *p = &loop->ports[loop->record_ports[r]];
+long row_read(const Port *ports, const int *which, int count, double *out, Failure *f) {
+    double *begin = out;
+    for (int r = 0; r < count; r++) {
+        const Port *p = &ports[which[r]];
         fmi2Status status;
         if (p->kind == PORT_INTEGER) {
             int *values = p->buffer;
@@ -292,13 +289,25 @@ static int record(const Loop *loop, State *s, double t, double h) {
             status = p->get(p->component, p->vrs, p->n, out);
         }
         if (status > fmi2Warning) {
-            failed(&s->failure, OP_GET, loop->record_ports[r], status);
-            return RUN_FMI_FAILED;
+            failed(f, OP_GET, which[r], status);
+            return -1;
         }
         out += p->n;
     }
+    return out - begin;
+}
+
+/* One row, as master.cosim.recording.Recorder.record writes it: RUN_FMI_FAILED,
+ * RUN_RECORD_NOT_FINITE or 0. */
+static int record(const Loop *loop, State *s, double t, double h) {
+    double *row = loop->rows + (size_t)s->rows * loop->row_width;
+    /* iterations: a schedule takes one pass */
+    double *values = row_write(row, t, h, 1, loop->stats->energy_residual, loop->bond_residual,
+                               loop->bond_count);
+    long n = row_read(loop->ports, loop->record_ports, loop->record_count, values, &s->failure);
+    if (n < 0) return RUN_FMI_FAILED;
     s->rows++;
-    return all_finite(values, out - values) ? 0 : RUN_RECORD_NOT_FINITE;
+    return all_finite(values, n) ? 0 : RUN_RECORD_NOT_FINITE;
 }
 
 double *row_write(double *row, double t, double h, long iterations, double energy_residual,
