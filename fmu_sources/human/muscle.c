@@ -1,5 +1,6 @@
 /* Hill-type muscle with a rigid tendon (see muscle.h). */
 #include <math.h>
+#include <pthread.h>
 #include <stdbool.h>
 #include <stddef.h>
 
@@ -121,20 +122,25 @@ static double spline_area(const Spline *s, double u) {
     return s->area[i] + h * (s->y[i] + h * (s->b[i] / 2 + h * (s->c[i] / 3 + h * s->d[i] / 4)));
 }
 
-/* The splines' coefficients, fitted on first use (every caller fits the same ones). */
-static const CurveSet *curve_set(int which) {
-    static CurveSet sets[MUSCLE_CURVE_SETS];
-    static bool fitted = false;
-    if (!fitted) {
-        for (int k = 0; k < MUSCLE_CURVE_SETS; k++) {
-            spline_fit(&sets[k].active, KNOTS[k].n_active, KNOTS[k].active[0], KNOTS[k].active[1]);
-            spline_fit(&sets[k].passive, KNOTS[k].n_passive, KNOTS[k].passive[0], KNOTS[k].passive[1]);
-            sets[k].passive_slack = KNOTS[k].passive_slack;
-            sets[k].slack_area = spline_area(&sets[k].passive, sets[k].passive_slack);
-        }
-        fitted = true;
+/* The splines' coefficients, fitted once per process on first use (every caller fits the same
+ * ones): pthread_once, as instances may start in parallel threads (a master that steps its FMUs
+ * concurrently). */
+static CurveSet curve_sets[MUSCLE_CURVE_SETS];
+static pthread_once_t curve_sets_fitted = PTHREAD_ONCE_INIT;
+
+static void fit_curve_sets(void) {
+    for (int k = 0; k < MUSCLE_CURVE_SETS; k++) {
+        CurveSet *set = &curve_sets[k];
+        spline_fit(&set->active, KNOTS[k].n_active, KNOTS[k].active[0], KNOTS[k].active[1]);
+        spline_fit(&set->passive, KNOTS[k].n_passive, KNOTS[k].passive[0], KNOTS[k].passive[1]);
+        set->passive_slack = KNOTS[k].passive_slack;
+        set->slack_area = spline_area(&set->passive, set->passive_slack);
     }
-    return &sets[which];
+}
+
+static const CurveSet *curve_set(int which) {
+    pthread_once(&curve_sets_fitted, fit_curve_sets);
+    return &curve_sets[which];
 }
 
 /* OpenSim sets a negative active spline value to zero. */

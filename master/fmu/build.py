@@ -31,7 +31,7 @@ SHARED = SOURCES / "shared"
 OUTPUT = locations.fmus()
 MUJOCO_LIBRARY = "libmujoco.so.4.0.1"
 CFLAGS = ["-std=c11", "-O3", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra",
-          "-Wno-unused-parameter", "-D_GNU_SOURCE"]
+          "-Wno-unused-parameter", "-D_GNU_SOURCE", "-pthread"]
 
 
 class BuildError(UsageError):

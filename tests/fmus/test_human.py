@@ -76,7 +76,7 @@ def laws(tmp_path_factory) -> ctypes.CDLL:
     # variables.h holds the laws' constants, declared in model.yaml
     declaration.write_generated(declaration.load(HUMAN / "model.yaml"), library.parent)
     sources = [HUMAN / "muscle.c", HUMAN / "scapula.c", build.SHARED / "rotation.c"]
-    subprocess.run(["cc", "-std=c11", "-O2", "-shared", "-fPIC", "-I", str(build.SHARED),
+    subprocess.run(["cc", "-std=c11", "-O2", "-shared", "-fPIC", "-pthread", "-I", str(build.SHARED),
                     "-I", str(library.parent), *map(str, sources), "-o", str(library), "-lm"],
                    check=True)
     lib = ctypes.CDLL(str(library))
@@ -899,3 +899,32 @@ def test_gh_angle_and_rim_are_measured_in_das3s_glenoid(human, model):
     # The glenoid faces laterally, forwards and up in the thorax frame (x forwards, -y lateral).
     facing = -axes[:, 0]
     assert facing[1] < -0.5 and abs(facing @ [0, 0, 1]) < 0.6
+
+
+def test_instances_starting_in_parallel_threads_fit_the_curves_once_alike(laws, tmp_path):
+    """The muscle law fits its splines on first use, once per process (pthread_once): threads whose
+    first call comes at the same instant (a master stepping its FMUs concurrently) all get the
+    curves a single caller gets. Each copy of the library is a fresh process-wide first use."""
+    import shutil
+    import threading
+
+    length, curves = 0.83, 1
+    expected = laws.muscle_active_force_length(curves, length)
+    for copy in range(20):
+        path = tmp_path / f"liblaws_{copy}.so"
+        shutil.copy(laws._name, path)
+        lib = ctypes.CDLL(str(path))
+        lib.muscle_active_force_length.restype = ctypes.c_double
+        lib.muscle_active_force_length.argtypes = [ctypes.c_int, ctypes.c_double]
+        start, got = threading.Barrier(8), []
+
+        def first_call():
+            start.wait()
+            got.append(lib.muscle_active_force_length(curves, length))
+
+        threads = [threading.Thread(target=first_call) for _ in range(8)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        assert got == [expected] * 8, copy
