@@ -281,11 +281,11 @@ long row_read(const Port *ports, const int *which, int count, double *out, Failu
     for (int r = 0; r < count; r++) {
         const Port *p = &ports[which[r]];
         fmi2Status status;
-        if (p->kind == PORT_INTEGER) {
-            int *values = p->buffer;
-            status = ((fmi2GetIntegerTYPE *)p->get)(p->component, p->vrs, p->n, values);
+        if (p->kind == PORT_INTEGER) { /* read as a connection reads it, then widened */
+            status = port_exchange(p, OP_GET);
+            const int *values = p->buffer;
             for (size_t i = 0; i < p->n; i++) out[i] = values[i];
-        } else {
+        } else { /* recorded as read: a connection's transformation is not the variable's value */
             status = p->get(p->component, p->vrs, p->n, out);
         }
         if (status > fmi2Warning) {
