@@ -188,8 +188,8 @@ const double MUJOCO_NO_PORT_LAW[6] = {0};
 void mujoco_port_motion(const MujocoModel *mj, const MujocoPort *port, double *J,
                         double twist[6]) {
     const int nv = mj->m->nv;
-    if (port->jacobian) memcpy(J, port->jacobian, sizeof(double) * 6 * nv);
-    else mujoco_site_jacobian(mj, port->site, J);
+    const double *kept = port_jacobian(mj, port, J);
+    if (kept != J) memcpy(J, kept, sizeof(double) * 6 * nv);
     mju_mulMatVec(twist, J, mj->d->qvel, 6, nv);
 }
 
